@@ -1,0 +1,71 @@
+"""CascadingLockDoor of the paper (Sec. IV-A, "CascadingLockDoor Environment")."""
+
+from __future__ import annotations
+
+from minigrid.core.constants import COLOR_NAMES
+from minigrid.core.world_object import Key
+
+from carrt.envs.base import ExplorationEnv, check_range
+from carrt.envs.objects import MultiLockDoor
+
+
+class CascadingLockDoorEnv(ExplorationEnv):
+    """
+    ## Description
+
+    `num_rooms` square rooms stacked vertically. Room i holds a key of colour c_i and ends in a
+    `MultiLockDoor` in the wall below it (a random column) whose locks are c_i, ..., c_0: the
+    first key opens the first door and is needed again at every later one. The agent carries
+    one object at a time, so at door i > 0 it has to bring key c_0 through, open that lock, and
+    trade keys. The last door lies in the outer wall. The colours are distinct and random.
+
+    The paper's map: `num_rooms=2`, `room_size=6`: 8 wide x 15 tall, 74 reachable positions,
+    of which the first locked door is the 37th (36 cells of the first room, then the door).
+
+    ## Mission Space
+
+    "explore every reachable cell"
+
+    ## Action Space
+
+    minigrid's seven actions: left, right, forward, pickup, drop, toggle, done.
+
+    ## Observation Encoding
+
+    minigrid's, with `MultiLockDoor` under its own object index (see `carrt.envs.objects`).
+
+    ## Rewards
+
+    Always 0.
+
+    ## Termination
+
+    Never; episodes are truncated only at `max_steps` (10^9 by default).
+
+    ## Registered Configurations
+
+    - `CARRT/CascadingLockDoor-v0`: 2 rooms, 74 reachable positions
+    - `CARRT/CascadingLockDoor-3-v0`: 3 rooms, 111
+    - `CARRT/CascadingLockDoor-4-v0`: 4 rooms, 148
+    """
+
+    def __init__(self, num_rooms: int = 2, room_size: int = 6, **kwargs):
+        self.num_rooms = check_range("num_rooms", num_rooms, 1, len(COLOR_NAMES))
+        self.room_size = check_range("room_size", room_size, 1)
+        super().__init__(width=room_size + 2, height=(room_size + 1) * num_rooms + 1, **kwargs)
+
+    def _gen_grid(self, width: int, height: int) -> None:
+        grid = self._new_grid(width, height)
+        grid.wall_rect(0, 0, width, height)
+        size = self.room_size
+        self.place_agent(top=(1, 1), size=(size, size), rand_dir=True)
+
+        colors = self._rand_subset(COLOR_NAMES, self.num_rooms)
+        self.doors = []
+        for i, color in enumerate(colors):
+            wall_y = (i + 1) * (size + 1)
+            grid.horz_wall(0, wall_y, width)
+            door = MultiLockDoor(color, locks=colors[: i + 1])
+            self.put_obj(door, self._rand_int(1, width - 1), wall_y)
+            self.doors.append(door)
+            self.place_obj(Key(color), top=(1, i * (size + 1) + 1), size=(size, size))

@@ -1,0 +1,138 @@
+"""The DualHallway family of the paper (Sec. IV-A, "DualHallway Environment" and "Distractors")."""
+
+from __future__ import annotations
+
+from minigrid.core.constants import COLOR_NAMES
+from minigrid.core.world_object import Door, Wall
+
+from carrt.envs.base import ExplorationEnv, check_range
+from carrt.envs.objects import HeavyBall
+
+
+class DualHallwayEnv(ExplorationEnv):
+    """
+    ## Description
+
+    A start room and a last room joined by two parallel hallways. Each hallway has a closed,
+    unlocked door at its entry and at its exit, and the last room has a final door in the outer
+    wall. A tester has to open doors (the `toggle` action) to reach most of the map, which is
+    what makes uniform RRT slow here (the paper, Sec. IV-A).
+
+    Geometry, with `along` running from the start room to the last room and `across` the other
+    axis (the paper's map: `width=8`, `room_depth=6`, `hallway_length=34`, 8 wide x 50 tall):
+
+    - start room: along 0 .. room_depth + 1 (walls included), the full width;
+    - two hallways from along room_depth + 1 to room_depth + hallway_length + 2, split by a
+      double middle wall (even width) or a single one (odd width);
+    - last room: the last room_depth + 2 rows; the final door lies in the outer wall.
+
+    Door columns are drawn inside their hallway, the final door's anywhere along the last room;
+    the five doors get five distinct colours. The agent starts on a random cell of the start
+    room facing a random direction. `sideways=True` lays the map with `along` horizontal.
+
+    Distractors (`n_distractors`) are doors in the middle double wall at distinct random heights
+    alongside the hallways, on either side, in random colours: they open onto the wall and lead
+    nowhere but add their own cell. Obstacles (`n_obstacles`) are immovable `HeavyBall`s on
+    random free cells; they can cut cells off, so the reachable count varies by instance.
+
+    ## Mission Space
+
+    "explore every reachable cell"
+
+    ## Action Space
+
+    minigrid's seven actions: left, right, forward, pickup, drop, toggle, done.
+
+    ## Observation Encoding
+
+    minigrid's: a 7x7x3 first-person encoding (object, colour, state), the direction and the
+    mission. Occlusion is on (`see_through_walls=False`), as for a first-person player.
+
+    ## Rewards
+
+    Always 0: this is an exploration benchmark.
+
+    ## Termination
+
+    Never; episodes are truncated only at `max_steps` (10^9 by default).
+
+    ## Registered Configurations
+
+    - `CARRT/DualHallway-v0`: 213 reachable positions on every instance
+    - `CARRT/SidewaysDualHallway-v0`: `sideways=True, width=7` (50 wide x 7 tall), 201
+    - `CARRT/DualHallwayDistractors-v0`: `n_distractors=5`, 218
+    - `CARRT/DualHallwayObstacles-v0`: `n_distractors=5, n_obstacles=5`, varies by instance
+    """
+
+    def __init__(
+        self,
+        width: int = 8,
+        room_depth: int = 6,
+        hallway_length: int = 34,
+        sideways: bool = False,
+        n_distractors: int = 0,
+        n_obstacles: int = 0,
+        **kwargs,
+    ):
+        self.cross = check_range("width", width, 5)
+        self.room_depth = check_range("room_depth", room_depth, 1)
+        self.hallway_length = check_range("hallway_length", hallway_length, 1)
+        self.sideways = bool(sideways)
+        check_range("n_distractors", n_distractors, 0)
+        check_range("n_obstacles", n_obstacles, 0)
+        if n_distractors and width % 2:
+            raise ValueError(
+                f"n_distractors={n_distractors} needs a double middle wall (an even width), "
+                f"got width={width}: a door in a single wall would join the hallways"
+            )
+        if n_distractors > hallway_length:
+            raise ValueError(
+                f"n_distractors={n_distractors} is out of range: valid values are in "
+                f"[0, hallway_length={hallway_length}] (one per hallway row)"
+            )
+        self.n_distractors = n_distractors
+        self.n_obstacles = n_obstacles
+        self.length = 2 * room_depth + hallway_length + 4
+        w, h = (self.length, width) if self.sideways else (width, self.length)
+        super().__init__(width=w, height=h, **kwargs)
+
+    def _xy(self, along: int, across: int) -> tuple[int, int]:
+        return (along, across) if self.sideways else (across, along)
+
+    def _put(self, along: int, across: int, obj) -> None:
+        self.put_obj(obj, *self._xy(along, across))
+
+    def _gen_grid(self, width: int, height: int) -> None:
+        grid = self._new_grid(width, height)
+        cross, depth, length = self.cross, self.room_depth, self.length
+        entry, exit_ = depth + 1, depth + self.hallway_length + 2
+
+        # outer walls, the two room walls at the hallways' ends, and the middle wall(s)
+        grid.wall_rect(0, 0, width, height)
+        mid = [cross // 2 - 1, cross // 2] if cross % 2 == 0 else [cross // 2]
+        for along in range(length):
+            for across in mid if entry <= along <= exit_ else ():
+                grid.set(*self._xy(along, across), Wall())
+        for along in (entry, exit_):
+            for across in range(cross):
+                grid.set(*self._xy(along, across), Wall())
+
+        # hallway doors: a random column inside each hallway, at its entry and its exit
+        halls = [(1, mid[0]), (mid[-1] + 1, cross - 1)]  # [low, high) across each hallway
+        *hall_colors, final_color = self._rand_subset(COLOR_NAMES, 5)
+        colors = iter(hall_colors)
+        for along in (entry, exit_):
+            for low, high in halls:
+                self._put(along, self._rand_int(low, high), Door(next(colors)))
+        self._put(length - 1, self._rand_int(1, cross - 1), Door(final_color))
+
+        # distractor doors at distinct heights alongside the hallways, either side of the wall
+        rows = self._rand_subset(list(range(entry + 1, exit_)), self.n_distractors)
+        for along in sorted(rows):
+            self._put(along, self._rand_elem(mid), Door(self._rand_color()))
+
+        top, size = self._xy(1, 1), self._xy(depth, cross - 2)
+        self.place_agent(top=top, size=size, rand_dir=True)
+
+        for _ in range(self.n_obstacles):
+            self.place_obj(HeavyBall())

@@ -1,0 +1,263 @@
+"""Fast snapshot / restore / step over any `MiniGridEnv`.
+
+A planner restores a tree node, steps once and snapshots the result, tens of thousands of times
+per run. minigrid's own `step` spends ~140 of its ~150 us building an observation the planner
+never reads, and `copy.deepcopy` of an env costs ~600 us. The `Simulator` instead applies
+minigrid's transition (the body of `MiniGridEnv.step`, through the objects' own `can_overlap`,
+`can_pickup` and `toggle`, so custom objects keep their semantics) and keeps the env's
+attributes (`agent_pos`, `agent_dir`, `carrying`, `grid`) in sync, so that rendering the env
+shows the simulator's state.
+
+A state is a small immutable tuple ``(x, y, direction, objects)``. ``objects`` holds one int per
+mutable object (every object that can be picked up or toggled, and box contents), packing where
+it lies and its encoded state: ``location << 8 | state`` with location 0 = not in the world (a
+box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on that cell, and
+state = the third field of minigrid's ``encode()``. Identical movable objects (same type, colour
+and contents) are interchangeable, so their codes are kept sorted: equal game states give equal
+snapshots.
+
+What is not modelled: transitions that an env adds by overriding ``step`` (moving obstacles, say)
+and episode ends that such an override adds (a mission's success). Stepping onto goal or lava
+ends the game as in minigrid, and `step` reports it, so that planners do not expand such states.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from minigrid.core.world_object import Door, Wall, WorldObj
+from minigrid.minigrid_env import MiniGridEnv
+
+State = tuple[int, int, int, tuple[int, ...]]
+
+# minigrid's DIR_TO_VEC: 0 right (+x), 1 down (+y), 2 left (-x), 3 up (-y)
+DX = (1, 0, -1, 0)
+DY = (0, 1, 0, -1)
+LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
+N_ACTIONS = 7
+LOC_GONE, LOC_CARRIED, LOC_GRID = 0, 1, 2
+TERMINAL_TYPES = frozenset({"goal", "lava"})
+_OUTSIDE = Wall()
+
+
+def _is_mutable(obj: WorldObj) -> bool:
+    return obj.can_pickup() or type(obj).toggle is not WorldObj.toggle
+
+
+def _state_code(obj: WorldObj) -> int:
+    return int(obj.encode()[2])
+
+
+def _set_state_code(obj: WorldObj, code: int) -> None:
+    setter = getattr(obj, "set_state_code", None)
+    if setter is not None:
+        setter(code)
+    elif isinstance(obj, Door):
+        # minigrid's door encoding: 0 open, 1 closed, 2 locked
+        obj.is_open, obj.is_locked = code == 0, code == 2
+    elif code != 0:
+        raise ValueError(f"cannot restore state {code} of a {type(obj).__name__}")
+
+
+def _signature(obj: WorldObj | None) -> Any:
+    """What makes two movable objects interchangeable."""
+    if obj is None:
+        return None
+    return (type(obj).__name__, obj.color, _signature(obj.contains))
+
+
+def unwrap_minigrid(env: gym.Env) -> MiniGridEnv:
+    base = getattr(env, "unwrapped", env)
+    if not isinstance(base, MiniGridEnv):
+        raise TypeError(f"the Simulator needs a minigrid MiniGridEnv, got {type(base).__name__}")
+    return base
+
+
+class Simulator:
+    """Snapshot, restore and step a `MiniGridEnv` without building observations.
+
+    The env must have been reset; after any other reset of the env, call `Simulator.reset`
+    (minigrid builds a new grid on reset).
+    """
+
+    def __init__(self, env: gym.Env):
+        self.env = unwrap_minigrid(env)
+        if self.env.agent_pos is None or self.env.agent_dir is None:
+            raise ValueError("reset the env before building a Simulator on it")
+        self._scan()
+
+    @classmethod
+    def make(cls, env_id: str, seed: int, **kwargs: Any) -> Simulator:
+        """Build the env `env_id` (any gymnasium id of a MiniGridEnv) on instance `seed`."""
+        env = gym.make(env_id, **kwargs)
+        env.reset(seed=seed)
+        return cls(env)
+
+    def reset(self, seed: int | None = None) -> State:
+        self.env.reset(seed=seed)
+        self._scan()
+        return self.snapshot()
+
+    # -- setup -----------------------------------------------------------------------------------
+
+    def _scan(self) -> None:
+        env = self.env
+        grid = env.grid
+        self.width, self.height = grid.width, grid.height
+        self._cells = grid.grid
+        self._x, self._y = int(env.agent_pos[0]), int(env.agent_pos[1])
+        self._d = int(env.agent_dir)
+        env.agent_pos = (self._x, self._y)
+
+        objs: list[WorldObj] = []
+        locs: list[int] = []
+
+        def track(obj: WorldObj | None, loc: int) -> None:
+            if obj is None:
+                return
+            if _is_mutable(obj):
+                objs.append(obj)
+                locs.append(loc)
+            track(obj.contains, LOC_GONE)  # hidden until its box is opened
+
+        for index, obj in enumerate(self._cells):
+            if obj is not None:
+                track(obj, LOC_GRID + index)
+        track(env.carrying, LOC_CARRIED)
+
+        self._objs = objs
+        self._slot = {id(o): i for i, o in enumerate(objs)}
+        self._codes = [loc << 8 | _state_code(o) for o, loc in zip(objs, locs, strict=True)]
+        groups: dict[Any, list[int]] = {}
+        for i, o in enumerate(objs):
+            if o.can_pickup():
+                groups.setdefault(_signature(o), []).append(i)
+        # slot -> the group of interchangeable slots it belongs to (only groups of two or more)
+        self._group = {i: g for g in groups.values() if len(g) > 1 for i in g}
+        self._canonicalize(self._group.values())
+        self._objs_t = tuple(self._codes)
+        self.mutable_objects = len(objs)
+
+    def _canonicalize(self, groups) -> None:
+        for group in {id(g): g for g in groups}.values():
+            pairs = sorted((self._codes[i], id(self._objs[i]), self._objs[i]) for i in group)
+            for slot, (code, _, obj) in zip(group, pairs, strict=True):
+                self._codes[slot] = code
+                self._objs[slot] = obj
+                self._slot[id(obj)] = slot
+
+    def _update(self, obj: WorldObj, loc: int) -> None:
+        slot = self._slot[id(obj)]
+        self._codes[slot] = loc << 8 | (self._codes[slot] & 0xFF)
+        if slot in self._group:
+            self._canonicalize([self._group[slot]])
+        self._objs_t = tuple(self._codes)
+
+    # -- the three primitives --------------------------------------------------------------------
+
+    def snapshot(self) -> State:
+        return (self._x, self._y, self._d, self._objs_t)
+
+    def restore(self, state: State) -> None:
+        x, y, d, objs = state
+        env = self.env
+        if x != self._x or y != self._y:
+            self._x, self._y = x, y
+            env.agent_pos = (x, y)
+        self._d = env.agent_dir = d
+        if objs is not self._objs_t and objs != self._objs_t:
+            self._restore_objects(objs)
+
+    def _restore_objects(self, objs: tuple[int, ...]) -> None:
+        cells, width, env = self._cells, self.width, self.env
+        changed = [i for i, (a, b) in enumerate(zip(self._codes, objs, strict=True)) if a != b]
+        # lift every changed object out first, so that swaps of places do not clobber each other
+        for i in changed:
+            loc = self._codes[i] >> 8
+            if loc >= LOC_GRID and cells[loc - LOC_GRID] is self._objs[i]:
+                cells[loc - LOC_GRID] = None
+        for i in changed:
+            obj, code = self._objs[i], objs[i]
+            loc = code >> 8
+            _set_state_code(obj, code & 0xFF)
+            if loc >= LOC_GRID:
+                cells[loc - LOC_GRID] = obj
+                obj.cur_pos = divmod(loc - LOC_GRID, width)[::-1]
+        env.carrying = None
+        for i, code in enumerate(objs):
+            if code >> 8 == LOC_CARRIED:
+                env.carrying = self._objs[i]
+        self._codes = list(objs)
+        self._objs_t = objs
+
+    def step(self, action: int) -> bool:
+        """Apply one action; return True when it ends the game (goal or lava, as in minigrid)."""
+        env = self.env
+        if action == LEFT:
+            self._d = env.agent_dir = (self._d - 1) & 3
+            return False
+        if action == RIGHT:
+            self._d = env.agent_dir = (self._d + 1) & 3
+            return False
+        if action == DONE:
+            return False
+        fx, fy = self._x + DX[self._d], self._y + DY[self._d]
+        inside = 0 <= fx < self.width and 0 <= fy < self.height
+        index = fy * self.width + fx
+        cell = self._cells[index] if inside else _OUTSIDE  # outside the grid is wall
+        if action == FORWARD:
+            if cell is None or cell.can_overlap():
+                self._x, self._y = fx, fy
+                env.agent_pos = (fx, fy)
+            return cell is not None and cell.type in TERMINAL_TYPES
+        if action == PICKUP:
+            if cell is not None and env.carrying is None and cell.can_pickup():
+                env.carrying = cell
+                cell.cur_pos = np.array([-1, -1])
+                self._cells[index] = None
+                self._update(cell, LOC_CARRIED)
+            return False
+        if action == DROP:
+            carried = env.carrying
+            if cell is None and inside and carried is not None:
+                self._cells[index] = carried
+                carried.cur_pos = (fx, fy)
+                env.carrying = None
+                self._update(carried, LOC_GRID + index)
+            return False
+        if action == TOGGLE:
+            slot = self._slot.get(id(cell)) if cell is not None else None
+            if slot is not None:
+                cell.toggle(env, (fx, fy))
+                self._after_toggle(cell, slot, index)
+            return False
+        raise ValueError(f"unknown action {action!r}: valid actions are 0..{N_ACTIONS - 1}")
+
+    def _after_toggle(self, obj: WorldObj, slot: int, index: int) -> None:
+        now = self._cells[index]
+        if now is obj:
+            code = (self._codes[slot] & ~0xFF) | _state_code(obj)
+            if code != self._codes[slot]:
+                self._codes[slot] = code
+                self._objs_t = tuple(self._codes)
+            return
+        # the object replaced itself (a box opening onto its contents)
+        self._update(obj, LOC_GONE)
+        if now is not None:
+            self._update(now, LOC_GRID + index)
+
+    # -- reading a state -------------------------------------------------------------------------
+
+    @staticmethod
+    def position(state: State) -> tuple[int, int]:
+        return state[0], state[1]
+
+    def first_person_view(self, tile_size: int = 8) -> np.ndarray:
+        """The agent's point-of-view RGB image of the current state (56x56x3 at tile size 8)."""
+        return self.env.get_pov_render(tile_size)
+
+    def view(self, state: State, tile_size: int = 8) -> np.ndarray:
+        self.restore(state)
+        return self.first_person_view(tile_size)
