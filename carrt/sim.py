@@ -86,6 +86,8 @@ class Simulator:
         self.env = unwrap_minigrid(env)
         if self.env.agent_pos is None or self.env.agent_dir is None:
             raise ValueError("reset the env before building a Simulator on it")
+        # every call of `step`, so that a run's honest cost (seeding included) is on record
+        self.steps = 0
         self._scan()
 
     @classmethod
@@ -195,6 +197,7 @@ class Simulator:
     def step(self, action: int) -> bool:
         """Apply one action; return True when it ends the game (goal or lava, as in minigrid)."""
         env = self.env
+        self.steps += 1
         if action == LEFT:
             self._d = env.agent_dir = (self._d - 1) & 3
             return False

@@ -1,0 +1,110 @@
+"""`make bench`: costs measured side by side in one run, printed as ratios.
+
+These machines are shared and noisy: absolute times drift between runs, ratios measured in the
+same run hold. Each section times its contenders interleaved, in rounds, and reports the median.
+
+    python -m carrt.bench                  # every section
+    python -m carrt.bench --only sim       # one section (sim, planners)
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import statistics
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import carrt.envs  # noqa: F401  (registers the ids)
+from carrt.sim import Simulator
+
+
+def _time_per_call(fn: Callable[[int], None], n: int) -> float:
+    start = time.perf_counter()
+    fn(n)
+    return (time.perf_counter() - start) / n
+
+
+def interleaved(contenders: dict[str, tuple[Callable[[int], None], int]], rounds: int = 5):
+    """Median seconds per call of each contender, timed round-robin so drift hits all alike."""
+    samples: dict[str, list[float]] = {name: [] for name in contenders}
+    for _ in range(rounds):
+        for name, (fn, n) in contenders.items():
+            samples[name].append(_time_per_call(fn, n))
+    return {name: statistics.median(s) for name, s in samples.items()}
+
+
+def _tree_states(sim: Simulator, n: int, rng: np.random.Generator) -> list:
+    """States as an RRT tree holds them: reached by random expansions from earlier states."""
+    states = [sim.snapshot()]
+    seen = set(states)
+    while len(states) < n:
+        sim.restore(states[int(rng.integers(len(states)))])
+        sim.step(int(rng.integers(7)))
+        s = sim.snapshot()
+        if s not in seen:
+            seen.add(s)
+            states.append(s)
+    return states
+
+
+def bench_sim(env_id: str = "CARRT/DualHallway-v0", seed: int = 0) -> None:
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=seed)
+    sim = Simulator(env)
+    rng = np.random.default_rng(0)
+    states = _tree_states(sim, 2000, rng)
+    picks = [states[i] for i in rng.integers(len(states), size=20000)]
+    actions = [int(a) for a in rng.integers(7, size=20000)]
+
+    def simulator(n: int) -> None:
+        for state, action in zip(picks[:n], actions[:n], strict=True):
+            sim.restore(state)
+            sim.step(action)
+            sim.snapshot()
+
+    # minigrid's own step (with its observation) from wherever the env is
+    ref = gym.make(env_id).unwrapped
+    ref.reset(seed=seed)
+
+    def minigrid_step(n: int) -> None:
+        for action in actions[:n]:
+            ref.step(action)
+
+    # the straightforward restore: deep-copy a saved env, then step it
+    saved = copy.deepcopy(ref)
+
+    def deepcopy_restore(n: int) -> None:
+        for action in actions[:n]:
+            e = copy.deepcopy(saved)
+            e.step(action)
+
+    t = interleaved(
+        {
+            "Simulator restore+step+snapshot": (simulator, 20000),
+            "minigrid env.step": (minigrid_step, 2000),
+            "copy.deepcopy restore + env.step": (deepcopy_restore, 300),
+        }
+    )
+    base = t["Simulator restore+step+snapshot"]
+    print(f"\n== simulator on {env_id} (instance {seed}) ==")
+    for name, sec in t.items():
+        print(f"  {name:36s} {sec * 1e6:9.2f} us   {sec / base:8.1f}x the Simulator")
+
+
+SECTIONS: dict[str, Callable[[], None]] = {"sim": bench_sim}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser.add_argument("--only", choices=sorted(SECTIONS), action="append", help="run one section")
+    args = parser.parse_args(argv)
+    for name in args.only or list(SECTIONS):
+        SECTIONS[name]()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,101 @@
+"""What every planner is given and what it returns.
+
+A planner never knows about Hydra, files or plots: it gets a `Problem` (a simulator on one map
+instance, and the ground truth only to know when it has saturated), a random generator and a
+budget, and returns an `ExplorationResult`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from carrt.sim import Simulator
+
+Position = tuple[int, int]
+# called as progress(iterations_done, positions_found)
+Progress = Callable[[int, int], None]
+
+
+@dataclass
+class Problem:
+    """One exploration problem: a map instance behind a simulator at its start state."""
+
+    sim: Simulator
+    env_id: str
+    instance: int
+    # The ground truth is used only to stop at saturation and to report it, never to steer.
+    reachable: frozenset[Position] | None = None
+    # the start state, taken when the problem is made
+    start: tuple | None = None
+
+    def __post_init__(self) -> None:
+        if self.start is None:
+            self.start = self.sim.snapshot()
+
+
+@dataclass
+class ExplorationResult:
+    # (iteration, x, y) for every position the first time it is reached; seeding counts as
+    # iteration 0 (the paper's convention: seeding steps are not iterations)
+    discoveries: list[tuple[int, int, int]]
+    iterations: int
+    env_steps: int
+    positions_seeded: int
+    saturated_at: int | None
+    tree_size: int
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def positions_found(self) -> int:
+        return len(self.discoveries)
+
+
+class Planner(Protocol):
+    name: str
+
+    def explore(
+        self,
+        problem: Problem,
+        rng: np.random.Generator,
+        budget: int,
+        stop_at_saturation: bool = True,
+        progress: Progress | None = None,
+    ) -> ExplorationResult: ...
+
+
+class Discoveries:
+    """Newly reached positions with the iteration that reached them, and saturation."""
+
+    def __init__(self, reachable: frozenset[Position] | None):
+        self.total = len(reachable) if reachable is not None else None
+        self.seen: set[Position] = set()
+        self.rows: list[tuple[int, int, int]] = []
+        self.saturated_at: int | None = None
+
+    def record(self, position: Position, iteration: int) -> bool:
+        """Record a visit; True when it saturates the map."""
+        if position in self.seen:
+            return False
+        self.seen.add(position)
+        self.rows.append((iteration, position[0], position[1]))
+        if self.total is not None and len(self.seen) >= self.total and self.saturated_at is None:
+            self.saturated_at = iteration
+            return True
+        return False
+
+    @property
+    def saturated(self) -> bool:
+        return self.saturated_at is not None
+
+    def __len__(self) -> int:
+        return len(self.seen)
+
+
+def check_budget(budget: int) -> int:
+    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 0:
+        raise ValueError(f"budget={budget!r} is not valid: it must be a non-negative integer")
+    return int(budget)

@@ -1,0 +1,99 @@
+"""Go-Explore (Ecoffet et al. 2021), as used for game reachability testing by Lu et al. (2022).
+
+An archive of cells, a cell being the agent's position and what it carries. Each episode picks
+a cell with weight 1 / sqrt(visits + 1), returns to it by restoring its state (the simulator
+makes "return" exact and free of steps), and explores `explore_steps` random steps, repeating
+the previous action with probability `repeat_prob`. Every step counts as one iteration, so it
+is compared on the same axis as the RRTs.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+
+import numpy as np
+
+from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.priors import FixedPrior
+from carrt.sim import N_ACTIONS
+
+
+class GoExplore:
+    def __init__(
+        self,
+        explore_steps: int = 16,
+        repeat_prob: float = 0.5,
+        weights=None,
+        name: str = "go_explore",
+    ):
+        if not isinstance(explore_steps, int) or explore_steps < 1:
+            raise ValueError(f"explore_steps={explore_steps!r} must be an integer >= 1")
+        if not 0.0 <= repeat_prob < 1.0:
+            raise ValueError(f"repeat_prob={repeat_prob!r} must be in [0, 1)")
+        self.explore_steps = explore_steps
+        self.repeat_prob = float(repeat_prob)
+        self.prior = FixedPrior(weights) if weights is not None else FixedPrior.uniform()
+        self.name = name
+
+    @staticmethod
+    def _cell(sim) -> tuple:
+        carried = sim.env.carrying
+        return (sim._x, sim._y, None if carried is None else (carried.type, carried.color))
+
+    def explore(
+        self,
+        problem: Problem,
+        rng: np.random.Generator,
+        budget: int,
+        stop_at_saturation: bool = True,
+        progress: Progress | None = None,
+    ) -> ExplorationResult:
+        budget = check_budget(budget)
+        sim = problem.sim
+        steps_before = sim.steps
+        found = Discoveries(problem.reachable)
+        root = sim.snapshot()
+        found.record((root[0], root[1]), 0)
+        archive: dict[tuple, int] = {self._cell(sim): 0}
+        cell_states, visits = [root], [0]
+        cum = self.prior._cum
+        iteration, episodes = 0, 0
+        done = stop_at_saturation and found.saturated
+        while not done and iteration < budget:
+            # choose a cell, weight 1/sqrt(visits + 1)
+            weights = 1.0 / np.sqrt(np.asarray(visits, dtype=float) + 1.0)
+            cell = int(np.searchsorted(np.cumsum(weights), rng.random() * weights.sum(), "right"))
+            cell = min(cell, len(visits) - 1)
+            visits[cell] += 1
+            episodes += 1
+            sim.restore(cell_states[cell])  # return to it
+            draws = rng.random((self.explore_steps, 2)).tolist()
+            action = None
+            for repeat, u in draws:  # explore from it
+                if iteration >= budget:
+                    break
+                iteration += 1
+                if action is None or repeat >= self.repeat_prob:
+                    action = min(bisect_right(cum, u * cum[-1]), N_ACTIONS - 1)
+                terminal = sim.step(action)
+                key = self._cell(sim)
+                if key not in archive:  # a new cell joins the archive
+                    archive[key] = len(cell_states)
+                    cell_states.append(sim.snapshot())
+                    visits.append(0)
+                if found.record((key[0], key[1]), iteration) and stop_at_saturation:
+                    done = True
+                    break
+                if terminal:
+                    break
+            if progress is not None and episodes % 256 == 0:
+                progress(iteration, len(found))
+        return ExplorationResult(
+            discoveries=found.rows,
+            iterations=iteration,
+            env_steps=sim.steps - steps_before,
+            positions_seeded=1,
+            saturated_at=found.saturated_at,
+            tree_size=len(cell_states),
+            extras={"archive_cells": len(cell_states), "episodes": episodes},
+        )

@@ -1,0 +1,88 @@
+"""The oracle: a planner that knows the map, as a reference line and a lower limit.
+
+It reports how many expansions a planner with perfect knowledge needs to reach every reachable
+position: a breadth-first search over simulator states finds each position's first visit (a
+shortest action sequence to it), and the union of those shortest paths is the tree such a
+planner would grow. Each node of that union, but the root, is one expansion; expanding them in
+breadth-first order gives its discovery curve. Its `env_steps` is what the search itself cost.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.sim import N_ACTIONS
+
+
+class Oracle:
+    def __init__(self, name: str = "oracle"):
+        self.name = name
+
+    def explore(
+        self,
+        problem: Problem,
+        rng: np.random.Generator,
+        budget: int,
+        stop_at_saturation: bool = True,
+        progress: Progress | None = None,
+    ) -> ExplorationResult:
+        budget = check_budget(budget)
+        if problem.reachable is None:
+            raise ValueError("the oracle needs the ground truth (Problem.reachable)")
+        sim = problem.sim
+        steps_before = sim.steps
+        root = sim.snapshot()
+        targets = set(problem.reachable)
+
+        # breadth-first search until every reachable position has had its first visit
+        states, parents = [root], [-1]
+        index = {root: 0}
+        first_visit = {(root[0], root[1]): 0}
+        queue = deque([0])
+        while queue and len(first_visit) < len(targets):
+            node = queue.popleft()
+            state = states[node]
+            for action in range(N_ACTIONS - 1):  # `done` changes nothing
+                sim.restore(state)
+                terminal = sim.step(action)
+                child = sim.snapshot()
+                if child in index:
+                    continue
+                index[child] = len(states)
+                states.append(child)
+                parents.append(node)
+                first_visit.setdefault((child[0], child[1]), index[child])
+                if not terminal:
+                    queue.append(index[child])
+        sim.restore(root)
+
+        # the union of the shortest paths to every first visit
+        union: set[int] = set()
+        for node in first_visit.values():
+            while node > 0 and node not in union:
+                union.add(node)
+                node = parents[node]
+
+        found = Discoveries(problem.reachable)
+        found.record((root[0], root[1]), 0)
+        expansions = sorted(union)  # breadth-first order: every parent before its children
+        iteration = 0
+        for node in expansions[:budget]:
+            iteration += 1
+            state = states[node]
+            if found.record((state[0], state[1]), iteration) and stop_at_saturation:
+                break
+        if progress is not None:
+            progress(iteration, len(found))
+        return ExplorationResult(
+            discoveries=found.rows,
+            iterations=iteration,
+            env_steps=sim.steps - steps_before,
+            positions_seeded=1,
+            saturated_at=found.saturated_at,
+            tree_size=len(union) + 1,
+            extras={"oracle_expansions": len(union), "bfs_states": len(states)},
+        )

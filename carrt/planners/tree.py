@@ -1,0 +1,87 @@
+"""The search tree and its nearest-neighbour index.
+
+A tree holds thousands of states but at most a few hundred distinct positions, so the index
+holds positions, each with the list of nodes that stand on it: a nearest query is one
+matrix-vector product over the positions, then a uniform pick among that position's nodes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from carrt.sim import State
+
+Position = tuple[int, int]
+
+
+class PositionIndex:
+    """Nearest position to a query point, among the positions of expandable nodes.
+
+    Cell (x, y) stands at its centre (x + 0.5, y + 0.5), so queries drawn uniformly from the
+    map's bounding box [0, width) x [0, height) fall on each cell's own square with equal
+    probability. argmin |p - q|^2 = argmin (|p|^2 - 2 p.q), one product with rows
+    (px, py, |p|^2) and the vector (-2 qx, -2 qy, 1).
+    """
+
+    def __init__(self) -> None:
+        self.positions: list[Position] = []
+        self.nodes: list[list[int]] = []
+        self._slot: dict[Position, int] = {}
+        self._rows = np.empty((0, 3))
+        self._pending: list[tuple[float, float, float]] = []
+
+    def add(self, position: Position, node: int) -> None:
+        slot = self._slot.get(position)
+        if slot is None:
+            self._slot[position] = len(self.positions)
+            self.positions.append(position)
+            self.nodes.append([node])
+            cx, cy = position[0] + 0.5, position[1] + 0.5
+            self._pending.append((cx, cy, cx * cx + cy * cy))
+        else:
+            self.nodes[slot].append(node)
+
+    def nearest(self, qx: float, qy: float, u: float) -> int:
+        """The node nearest to (qx, qy); u in [0, 1) picks among the nodes on that position.
+
+        Two distinct positions tie only on a set of queries of measure zero; argmin then takes
+        the first one added.
+        """
+        if self._pending:
+            self._rows = np.vstack([self._rows, np.array(self._pending)])
+            self._pending.clear()
+        k = int(np.argmin(self._rows @ np.array((-2.0 * qx, -2.0 * qy, 1.0))))
+        nodes = self.nodes[k]
+        return nodes[int(u * len(nodes))]
+
+    def __len__(self) -> int:
+        return len(self.positions)
+
+
+class Tree:
+    """States as nodes, each with its parent; a state joins once."""
+
+    def __init__(self) -> None:
+        self.states: list[State] = []
+        self.parents: list[int] = []
+        self.node_of: dict[State, int] = {}
+        self.index = PositionIndex()
+
+    def add(self, state: State, parent: int, expandable: bool = True) -> int | None:
+        """Add `state` as a child of `parent` (-1 for a root); None if it is in the tree already.
+
+        A state that ends the game (goal, lava) joins the tree but not the index: it is never
+        chosen for expansion.
+        """
+        if state in self.node_of:
+            return None
+        node = len(self.states)
+        self.node_of[state] = node
+        self.states.append(state)
+        self.parents.append(parent)
+        if expandable:
+            self.index.add((state[0], state[1]), node)
+        return node
+
+    def __len__(self) -> int:
+        return len(self.states)

@@ -1,0 +1,104 @@
+"""The run record: what one exploration run leaves in its run dir, written atomically.
+
+A run dir holds `run.json` (the record, versioned by `schema`), `discoveries.parquet` (one row
+per newly found position) and `coverage.png`. Every file is written to a temporary name in the
+same directory and renamed into place, and `run.json` is written last: a run dir that holds a
+`run.json` is complete, and no reader ever sees half a file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+SCHEMA = "carrt.run/1"
+SCHEMA_NAME, SCHEMA_VERSION = SCHEMA.split("/")
+RUN_JSON = "run.json"
+DISCOVERIES = "discoveries.parquet"
+COVERAGE = "coverage.png"
+REQUIRED_KEYS = (
+    "schema",
+    "env_id",
+    "instance",
+    "planner",
+    "seed",
+    "budget",
+    "reachable_total",
+    "positions_seeded",
+    "positions_found",
+    "saturated_at",
+    "iterations",
+    "env_steps",
+    "wall_s",
+    "peak_rss_mb",
+    "versions",
+    "config_hash",
+)
+
+
+class RecordError(ValueError):
+    """A run record that cannot be read: missing, truncated, foreign or of a future schema."""
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
+    """Call write(tmp) on a temporary file beside `path`, then rename it onto `path`."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, data: dict[str, Any]) -> None:
+    text = json.dumps(data, indent=2, sort_keys=True) + "\n"
+    atomic_write(path, lambda tmp: tmp.write_text(text))
+
+
+def discoveries_frame(rows: list[tuple[int, int, int]]) -> pd.DataFrame:
+    return pd.DataFrame(rows, columns=["iteration", "x", "y"]).astype("int64")
+
+
+def write_discoveries(path: Path, rows: list[tuple[int, int, int]]) -> None:
+    frame = discoveries_frame(rows)
+    atomic_write(path, lambda tmp: frame.to_parquet(tmp, index=False))
+
+
+def read_record(run_dir: Path) -> dict[str, Any]:
+    """The run record of a complete run dir; RecordError naming the file if it is not one."""
+    path = Path(run_dir) / RUN_JSON
+    try:
+        record = json.loads(path.read_text())
+    except FileNotFoundError as e:
+        raise RecordError(f"{path}: no run record (the run did not finish)") from e
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise RecordError(f"{path}: not a readable run record ({e})") from e
+    schema = record.get("schema") if isinstance(record, dict) else None
+    if not isinstance(schema, str) or "/" not in schema:
+        raise RecordError(f"{path}: not a carrt run record (no schema key)")
+    name, version = schema.split("/", 1)
+    if name != SCHEMA_NAME:
+        raise RecordError(f"{path}: schema {schema!r} is not a carrt run record ({SCHEMA!r})")
+    if not version.isdigit() or int(version) > int(SCHEMA_VERSION):
+        raise RecordError(
+            f"{path}: schema {schema!r} is newer than this carrt reads ({SCHEMA!r}); "
+            "upgrade carrt to read it"
+        )
+    missing = [k for k in REQUIRED_KEYS if k not in record]
+    if missing:
+        raise RecordError(f"{path}: run record lacks {missing}")
+    return record
+
+
+def read_discoveries(run_dir: Path) -> pd.DataFrame:
+    return pd.read_parquet(Path(run_dir) / DISCOVERIES)

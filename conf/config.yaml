@@ -1,0 +1,34 @@
+# carrt: one exploration run (python -m carrt.run), or a sweep (python -m carrt.run -m ...).
+#   python -m carrt.run planner=rrt env=sideways seed=3
+#   python -m carrt.run -m planner=rrt,weighted_rrt env=sideways seed='range(100)'
+defaults:
+  - env: dual_hallway
+  - planner: weighted_rrt
+  - override hydra/launcher: joblib
+  - _self_
+
+# Picks the map instance (unless `instance` is set) and, through an independent random stream,
+# the planner's randomness.
+seed: 0
+# The map instance: env.reset(seed=instance). Defaults to the seed, so that a sweep over seeds
+# never evaluates two runs on the same map (the paper, Sec. V). HS-RRT fixes it to its
+# demonstration's instance.
+instance: ${seed}
+# Iterations (RRT expansions; Go-Explore steps). The paper runs 20,000.
+budget: 20000
+# Once every reachable position is found the curve is flat, so stop there.
+stop_at_saturation: true
+# Progress bar in a single run; multirun jobs print their summary line only.
+progress: true
+
+hydra:
+  run:
+    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${planner.name}_s${seed}
+  sweep:
+    dir: outputs/multiruns/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${env.name}/${planner.name}/seed=${seed}_${hydra.job.num}
+  launcher:
+    # joblib workers, one per core (-1); override with hydra.launcher.n_jobs=N
+    n_jobs: -1
+  job:
+    chdir: false
