@@ -95,11 +95,93 @@ def bench_sim(env_id: str = "CARRT/DualHallway-v0", seed: int = 0) -> None:
         print(f"  {name:36s} {sec * 1e6:9.2f} us   {sec / base:8.1f}x the Simulator")
 
 
-SECTIONS: dict[str, Callable[[], None]] = {"sim": bench_sim}
+def _planner_configs() -> dict[str, object]:
+    """Every planner of conf/planner that runs without a demonstration, built from its config."""
+    from pathlib import Path
+
+    import hydra
+    from omegaconf import OmegaConf
+
+    conf = Path(__file__).resolve().parents[1] / "conf" / "planner"
+    planners = {}
+    for path in sorted(conf.glob("*.yaml")):
+        cfg = OmegaConf.load(path)
+        if "seeder" in cfg:  # needs a demonstration: measured where demonstrations exist
+            continue
+        planners[path.stem] = hydra.utils.instantiate(cfg, _convert_="all")
+    return planners
+
+
+def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
+    """Iterations per second of each planner at the full budget (no stop at saturation), and the
+    fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
+    instance and random stream, so that both do exactly the same expansions; one core."""
+    from carrt.planners import Problem
+    from carrt.planners.naive import NaiveRRT
+    from carrt.reach import reachable_positions
+
+    def problem(seed: int) -> Problem:
+        sim = Simulator.make(env_id, seed)
+        return Problem(sim, env_id, seed, reachable_positions(sim.env))
+
+    def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
+        start = time.perf_counter()
+        result = planner.explore(
+            prob, np.random.default_rng(rng_seed), n_iter, stop_at_saturation=False
+        )
+        return time.perf_counter() - start, result
+
+    planners = _planner_configs()
+    weighted = planners["weighted_rrt"]
+    naive = NaiveRRT(weighted.prior.weights)
+    seeds = (0, 1, 2)
+    probs = {s: problem(s) for s in seeds}
+
+    # like for like: same expansions, so the ratio is the cost of an expansion
+    like_iters = 3000
+    fast_t, naive_t = [], []
+    for s in seeds:
+        tf, rf = timed(weighted, probs[s], like_iters, s)
+        tn, rn = timed(naive, probs[s], like_iters, s)
+        if rf.discoveries != rn.discoveries:
+            raise AssertionError("the fast and the straightforward RRT diverged")
+        fast_t.append(tf)
+        naive_t.append(tn)
+    fast, slow = statistics.median(fast_t), statistics.median(naive_t)
+    print(f"\n== weighted RRT on {env_id}, {like_iters} iterations, same expansions, one core ==")
+    print(f"  carrt (Simulator)              {like_iters / fast:12,.0f} iterations/s")
+    print(f"  straightforward (deepcopy)     {like_iters / slow:12,.0f} iterations/s")
+    print(f"  ratio                          {slow / fast:12.1f}x")
+
+    print(
+        f"\n== planners on {env_id}, budget {budget} (full budget), "
+        f"median of {len(seeds)} instances =="
+    )
+    rows = {name: [] for name in planners}
+    for _ in range(2):  # rounds, interleaved over planners
+        for name, planner in planners.items():
+            for s in seeds:
+                rows[name].append(timed(planner, probs[s], budget, s))
+    for name, runs in rows.items():
+        wall = statistics.median(t for t, _ in runs)
+        iters = statistics.median(r.iterations for _, r in runs)
+        if name == "oracle":
+            steps = statistics.median(r.env_steps for _, r in runs)
+            print(
+                f"  {name:14s} {wall:8.3f} s per instance "
+                f"({iters:.0f} expansions, {steps:,.0f} search steps)"
+            )
+        else:
+            print(f"  {name:14s} {iters / wall:12,.0f} iterations/s   ({wall:.3f} s per run)")
+
+
+SECTIONS: dict[str, Callable[[], None]] = {"sim": bench_sim, "planners": bench_planners}
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
     parser.add_argument("--only", choices=sorted(SECTIONS), action="append", help="run one section")
     args = parser.parse_args(argv)
     for name in args.only or list(SECTIONS):

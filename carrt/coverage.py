@@ -40,13 +40,24 @@ def save_coverage(
     ax.imshow(frame, extent=(0, cells_w, cells_h, 0), interpolation="nearest")
     norm = Normalize(vmin=0, vmax=max(iterations, 1))
     tint = ax.imshow(
-        found, extent=(0, cells_w, cells_h, 0), cmap="viridis", norm=norm, alpha=0.6,
+        found,
+        extent=(0, cells_w, cells_h, 0),
+        cmap="viridis",
+        norm=norm,
+        alpha=0.6,
         interpolation="nearest",
     )
     if missed:
         xs, ys = zip(*missed, strict=True)
-        ax.scatter(np.array(xs) + 0.5, np.array(ys) + 0.5, marker="x", s=40, c="red",
-                   linewidths=1.5, label=f"reachable, not found ({len(missed)})")
+        ax.scatter(
+            np.array(xs) + 0.5,
+            np.array(ys) + 0.5,
+            marker="x",
+            s=40,
+            c="red",
+            linewidths=1.5,
+            label=f"reachable, not found ({len(missed)})",
+        )
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.02), fontsize=8, frameon=False)
     fig.colorbar(tint, ax=ax, fraction=0.04, pad=0.02, label="iteration of first visit")
     ax.set_title(title.replace(": ", ":\n", 1), fontsize=8)

@@ -53,11 +53,20 @@ def instance_key(env: gym.Env) -> tuple:
     carries and what every box hides."""
     base = unwrap_minigrid(env)
     hidden = tuple(
-        (i, o.contains.encode()) for i, o in enumerate(base.grid.grid) if o is not None and o.contains
+        (i, o.contains.encode())
+        for i, o in enumerate(base.grid.grid)
+        if o is not None and o.contains
     )
     carrying = base.carrying.encode() if base.carrying is not None else None
     pos = (int(base.agent_pos[0]), int(base.agent_pos[1]))
-    return (type(base).__name__, base.grid.encode().tobytes(), pos, int(base.agent_dir), carrying, hidden)
+    return (
+        type(base).__name__,
+        base.grid.encode().tobytes(),
+        pos,
+        int(base.agent_dir),
+        carrying,
+        hidden,
+    )
 
 
 def reachable_positions(env: gym.Env) -> frozenset[Position]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 import resource
 import sys
@@ -77,16 +78,19 @@ def _non_negative_int(name: str, value: Any) -> int:
 def build_problem(cfg: DictConfig) -> Problem:
     # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
     # `__main__` and never runs this module's imports, and the import registers the paper's ids.
-    import carrt.envs  # noqa: F401
 
     instance = _non_negative_int("instance", cfg.instance)
     env = gym.make(cfg.env.id, **OmegaConf.to_container(cfg.env.kwargs, resolve=True))
     env.reset(seed=instance)
     sim = Simulator(env)
-    return Problem(sim=sim, env_id=cfg.env.id, instance=instance, reachable=reachable_positions(env))
+    return Problem(
+        sim=sim, env_id=cfg.env.id, instance=instance, reachable=reachable_positions(env)
+    )
 
 
-def explore(cfg: DictConfig, show_progress: bool = False) -> tuple[Problem, ExplorationResult, float]:
+def explore(
+    cfg: DictConfig, show_progress: bool = False
+) -> tuple[Problem, ExplorationResult, float]:
     """Build the problem and the planner from `cfg` and run it; returns its wall time too."""
     budget = _positive_int("budget", cfg.budget)
     seed = _non_negative_int("seed", cfg.seed)
@@ -184,7 +188,10 @@ def main(cfg: DictConfig) -> None:
     run_dir = Path(hydra_cfg.runtime.output_dir)
     interactive = hydra_cfg.mode == RunMode.RUN and bool(cfg.progress) and sys.stderr.isatty()
     record = run(cfg, run_dir, show_progress=interactive)
-    print(summary_line(record, run_dir), flush=True)
+    # one write of the whole line: parallel workers share the pipe, and a single write below
+    # PIPE_BUF never interleaves with another
+    sys.stdout.flush()
+    os.write(sys.stdout.fileno(), (summary_line(record, run_dir) + "\n").encode())
 
 
 if __name__ == "__main__":

@@ -93,6 +93,8 @@ class Simulator:
     @classmethod
     def make(cls, env_id: str, seed: int, **kwargs: Any) -> Simulator:
         """Build the env `env_id` (any gymnasium id of a MiniGridEnv) on instance `seed`."""
+        import carrt.envs  # noqa: F401  (registers the paper's ids)
+
         env = gym.make(env_id, **kwargs)
         env.reset(seed=seed)
         return cls(env)

@@ -1,9 +1,9 @@
 """The paper's environments, registered with gymnasium on import.
 
-    import carrt.envs
-    env = gymnasium.make("CARRT/DualHallway-v0")
-    # or, without importing first:
-    env = gymnasium.make("carrt.envs:CARRT/DualHallway-v0")
+import carrt.envs
+env = gymnasium.make("CARRT/DualHallway-v0")
+# or, without importing first:
+env = gymnasium.make("carrt.envs:CARRT/DualHallway-v0")
 """
 
 from gymnasium.envs.registration import register, registry

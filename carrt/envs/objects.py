@@ -46,7 +46,9 @@ class MultiLockDoor(Door):
         locks = frozenset(locks)
         unknown = sorted(locks - set(COLOR_TO_IDX))
         if unknown:
-            raise ValueError(f"MultiLockDoor locks {unknown} are not minigrid colours {list(COLOR_TO_IDX)}")
+            raise ValueError(
+                f"MultiLockDoor locks {unknown} are not minigrid colours {list(COLOR_TO_IDX)}"
+            )
         if is_open and locks:
             raise ValueError("a MultiLockDoor cannot be open while some of its locks are locked")
         self.locks = locks

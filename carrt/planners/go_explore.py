@@ -52,7 +52,8 @@ class GoExplore:
         sim = problem.sim
         steps_before = sim.steps
         found = Discoveries(problem.reachable)
-        root = sim.snapshot()
+        root = problem.start
+        sim.restore(root)
         found.record((root[0], root[1]), 0)
         archive: dict[tuple, int] = {self._cell(sim): 0}
         cell_states, visits = [root], [0]

@@ -18,8 +18,13 @@ from carrt.sim import N_ACTIONS
 
 
 class Oracle:
-    def __init__(self, name: str = "oracle"):
+    """`max_states` bounds the search: on maps where keys can be dropped anywhere the state
+    space grows with every key (CascadingLockDoor-3 and -4 are past any bound), and the oracle
+    stops with an error naming the bound instead of filling the memory."""
+
+    def __init__(self, name: str = "oracle", max_states: int = 2_000_000):
         self.name = name
+        self.max_states = max_states
 
     def explore(
         self,
@@ -34,7 +39,7 @@ class Oracle:
             raise ValueError("the oracle needs the ground truth (Problem.reachable)")
         sim = problem.sim
         steps_before = sim.steps
-        root = sim.snapshot()
+        root = problem.start
         targets = set(problem.reachable)
 
         # breadth-first search until every reachable position has had its first visit
@@ -57,6 +62,14 @@ class Oracle:
                 first_visit.setdefault((child[0], child[1]), index[child])
                 if not terminal:
                     queue.append(index[child])
+            if len(states) > self.max_states:
+                sim.restore(root)
+                raise RuntimeError(
+                    f"the oracle's breadth-first search on {problem.env_id} instance "
+                    f"{problem.instance} passed max_states={self.max_states} states with "
+                    f"{len(first_visit)} of {len(targets)} positions visited; raise "
+                    "planner.max_states if the memory allows (~300 bytes a state)"
+                )
         sim.restore(root)
 
         # the union of the shortest paths to every first visit

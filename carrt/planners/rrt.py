@@ -57,7 +57,8 @@ class RRT:
         sim = problem.sim
         steps_before = sim.steps
         tree, found = Tree(), Discoveries(problem.reachable)
-        root = sim.snapshot()
+        root = problem.start
+        sim.restore(root)
         tree.add(root, parent=-1)
         found.record((root[0], root[1]), 0)
         extras = dict(self.seeder.seed(tree, problem, rng, found) or {})

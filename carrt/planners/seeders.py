@@ -30,8 +30,9 @@ class DemonstrationSeeder:
             )
         sim = problem.sim
         sim.restore(tree.states[0])
-        parent = 0
+        parent, replayed = 0, 0
         for action in demo.actions:
+            replayed += 1
             terminal = sim.step(int(action))
             state = sim.snapshot()
             node = tree.add(state, parent, expandable=not terminal)
@@ -39,4 +40,4 @@ class DemonstrationSeeder:
             found.record((state[0], state[1]), 0)
             if terminal:
                 break
-        return {"demo_steps": len(demo.actions)}
+        return {"demo_steps": replayed}

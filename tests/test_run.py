@@ -1,0 +1,243 @@
+"""The Hydra experiment runner: configs composed in-process, and the command line."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hydra import compose, initialize_config_dir
+
+from carrt import records
+from carrt.planners import RRT, FixedPrior, Problem
+from carrt.reach import instance_key, reachable_positions
+from carrt.run import build_problem, config_hash, planner_rng, run
+from carrt.sim import Simulator
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+WEIGHTS = [0.15, 0.15, 0.4, 0.1, 0.05, 0.15, 0.0]
+
+
+def make_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(config_name="config", overrides=["budget=300", "progress=false", *overrides])
+
+
+def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "carrt.run", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def check_run_dir(run_dir: Path) -> dict:
+    """A complete run dir: its record, its discoveries, its figure, nothing half-written."""
+    record = json.loads((run_dir / records.RUN_JSON).read_text())
+    missing = [k for k in records.REQUIRED_KEYS if k not in record]
+    assert not missing, missing
+    assert record["schema"] == records.SCHEMA
+    assert records.read_record(run_dir) == record
+    frame = pd.read_parquet(run_dir / records.DISCOVERIES)
+    assert list(frame.columns) == ["iteration", "x", "y"]
+    assert len(frame) == record["positions_found"]
+    assert all(str(t) == "int64" for t in frame.dtypes)
+    assert frame["iteration"].is_monotonic_increasing
+    assert frame["iteration"].iloc[0] == 0
+    assert frame["iteration"].max() <= record["iterations"] <= record["budget"]
+    assert not frame.duplicated(["x", "y"]).any()
+    assert record["positions_found"] <= record["reachable_total"]
+    png = run_dir / records.COVERAGE
+    assert png.read_bytes()[:8] == PNG_MAGIC
+    leftovers = [
+        p.name
+        for p in run_dir.iterdir()
+        if p.name.endswith(".tmp") or p.name.startswith(f".{records.RUN_JSON}")
+    ]
+    assert not leftovers, leftovers
+    return record
+
+
+# -- in process ----------------------------------------------------------------------------------
+
+
+def test_run_writes_a_complete_run_dir(tmp_path):
+    cfg = make_cfg("seed=4", "planner=rrt")
+    run_dir = tmp_path / "run"
+    record = run(cfg, run_dir)
+    on_disk = check_run_dir(run_dir)
+    assert on_disk == json.loads(json.dumps(record))
+    assert sorted(p.name for p in run_dir.iterdir()) == sorted(
+        [records.RUN_JSON, records.DISCOVERIES, records.COVERAGE]
+    )
+    assert record["planner"] == "rrt"
+    assert record["env_id"] == "CARRT/DualHallway-v0"
+    assert record["seed"] == 4 and record["budget"] == 300
+    assert record["reachable_total"] == 213
+    assert record["iterations"] == record["env_steps"] == 300
+    assert record["positions_seeded"] == 1
+    assert record["config_hash"] == config_hash(cfg)
+    assert record["config"]["planner"]["name"] == "rrt"
+
+
+def test_identical_configs_identical_runs_and_hashes(tmp_path):
+    cfg = make_cfg("seed=2")
+    a, b = run(cfg, tmp_path / "a"), run(make_cfg("seed=2"), tmp_path / "b")
+    assert a["config_hash"] == b["config_hash"]
+    frame_a, frame_b = (records.read_discoveries(tmp_path / d) for d in "ab")
+    pd.testing.assert_frame_equal(frame_a, frame_b)
+    for key in ("positions_found", "iterations", "env_steps", "tree_size", "saturated_at"):
+        assert a[key] == b[key], key
+
+    c = run(make_cfg("seed=3"), tmp_path / "c")
+    assert c["config_hash"] != a["config_hash"]
+    assert not records.read_discoveries(tmp_path / "c").equals(frame_a)
+    # how a run reports itself does not change it
+    assert config_hash(make_cfg("seed=2", "progress=true")) == a["config_hash"]
+    # but anything that changes the run changes the hash
+    assert config_hash(make_cfg("seed=2", "budget=301")) != a["config_hash"]
+    assert config_hash(make_cfg("seed=2", "planner=rrt")) != a["config_hash"]
+    assert config_hash(make_cfg("seed=2", "instance=7")) != a["config_hash"]
+
+
+def test_instance_defaults_to_the_seed():
+    cfg = make_cfg("seed=5")
+    assert cfg.instance == 5
+    problem = build_problem(cfg)
+    assert problem.instance == 5
+    sim = Simulator.make("CARRT/DualHallway-v0", 5)
+    assert problem.start == sim.snapshot()
+
+
+def test_instance_override_changes_the_map_not_the_planner_stream(tmp_path):
+    cfg = make_cfg("seed=0", "instance=1000")
+    record = run(cfg, tmp_path / "i1000")
+    assert record["instance"] == 1000 and record["seed"] == 0
+    frame = records.read_discoveries(tmp_path / "i1000")
+
+    # the map is instance 1000's, not instance 0's
+    map_1000, map_0 = build_problem(cfg), build_problem(make_cfg("seed=0"))
+    assert instance_key(map_1000.sim.env) != instance_key(map_0.sim.env)
+    sim = Simulator.make("CARRT/DualHallway-v0", 1000)
+    assert map_1000.start == sim.snapshot()
+
+    # the planner's stream is seed 0's: the same run as the API's on instance 1000 with
+    # planner_rng(0), not the one with seed 1000
+    problem = Problem(
+        sim=sim,
+        env_id="CARRT/DualHallway-v0",
+        instance=1000,
+        reachable=reachable_positions(sim.env),
+    )
+    expected = RRT(prior=FixedPrior(WEIGHTS)).explore(problem, planner_rng(0), 300)
+    assert [tuple(r) for r in frame.itertuples(index=False)] == expected.discoveries
+    other = run(make_cfg("seed=1000"), tmp_path / "s1000")
+    assert other["instance"] == 1000
+    assert not records.read_discoveries(tmp_path / "s1000").equals(frame)
+
+
+@pytest.mark.parametrize(
+    "override, text",
+    [
+        ("budget=-5", "budget=-5"),
+        ("budget=0", "budget=0"),
+        ("budget=abc", "budget='abc'"),
+        ("budget=1.5", "budget=1.5"),
+        ("seed=-1", "seed=-1"),
+        ("instance=-2", "instance=-2"),
+    ],
+)
+def test_invalid_values_are_refused_in_process(tmp_path, override, text):
+    with pytest.raises(ValueError) as info:
+        run(make_cfg(override), tmp_path / "run")
+    assert text in str(info.value)
+    assert not (tmp_path / "run" / records.RUN_JSON).exists()
+
+
+def test_every_planner_config_runs(tmp_path):
+    for name in sorted(p.stem for p in (CONF / "planner").glob("*.yaml")):
+        record = run(make_cfg(f"planner={name}", "seed=1"), tmp_path / name)
+        check_run_dir(tmp_path / name)
+        assert record["planner"] == name
+
+
+# -- the command line ----------------------------------------------------------------------------
+
+
+def test_joblib_multirun_leaves_complete_run_dirs(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = cli(
+        "-m",
+        "planner=rrt,weighted_rrt",
+        "seed=0,1,2",
+        "budget=300",
+        f"hydra.sweep.dir={sweep}",
+        "hydra.launcher.n_jobs=2",
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run_jsons = sorted(sweep.glob("**/" + records.RUN_JSON))
+    assert len(run_jsons) == 6, run_jsons
+    seen = set()
+    for path in run_jsons:
+        record = check_run_dir(path.parent)
+        seen.add((record["planner"], record["seed"]))
+        assert record["instance"] == record["seed"]
+        assert record["iterations"] == 300
+    hashes = {json.loads(p.read_text())["config_hash"] for p in run_jsons}
+    assert len(hashes) == 6
+    assert seen == set(itertools.product(["rrt", "weighted_rrt"], [0, 1, 2]))
+    summaries = [line for line in proc.stdout.splitlines() if line.endswith(records.COVERAGE)]
+    assert len(summaries) == 6, proc.stdout
+    for path in run_jsons:
+        assert any(line.endswith(str(path.parent / records.COVERAGE)) for line in summaries)
+
+
+@pytest.mark.parametrize("group, valid", [("planner", "weighted_rrt"), ("env", "dual_hallway")])
+def test_unknown_group_option_lists_the_valid_ones(tmp_path, group, valid):
+    proc = cli(f"{group}=nope", f"hydra.run.dir={tmp_path / 'run'}")
+    assert proc.returncode != 0
+    assert "nope" in proc.stderr
+    assert valid in proc.stderr
+    assert not (tmp_path / "run" / records.RUN_JSON).exists()
+
+
+@pytest.mark.parametrize(
+    "value, text", [("-5", "budget=-5"), ("0", "budget=0"), ("abc", "budget='abc'")]
+)
+def test_invalid_budget_is_refused_on_the_command_line(tmp_path, value, text):
+    run_dir = tmp_path / "run"
+    proc = cli(f"budget={value}", f"hydra.run.dir={run_dir}")
+    assert proc.returncode != 0
+    assert text in proc.stderr
+    assert not (run_dir / records.RUN_JSON).exists()
+    assert not (run_dir / records.DISCOVERIES).exists()
+
+
+def test_stock_minigrid_env_from_the_command_line(tmp_path):
+    run_dir = tmp_path / "run"
+    proc = cli(
+        "env=minigrid", "env.id=MiniGrid-DoorKey-5x5-v0", "budget=200", f"hydra.run.dir={run_dir}"
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "coverage.png" in proc.stdout
+    assert str(run_dir / records.COVERAGE) in proc.stdout
+    assert "MiniGrid-DoorKey-5x5-v0" in proc.stdout
+    record = check_run_dir(run_dir)
+    assert record["env_id"] == "MiniGrid-DoorKey-5x5-v0"
+    assert record["env"] == "minigrid"
+    # the command line and the compose API make the same run, with the same hash
+    cfg = make_cfg("env=minigrid", "env.id=MiniGrid-DoorKey-5x5-v0", "budget=200")
+    assert record["config_hash"] == config_hash(cfg)
+    same = run(cfg, tmp_path / "in_process")
+    pd.testing.assert_frame_equal(
+        records.read_discoveries(run_dir), records.read_discoveries(tmp_path / "in_process")
+    )
+    assert same["iterations"] == record["iterations"]
