@@ -175,7 +175,105 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
             print(f"  {name:14s} {iters / wall:12,.0f} iterations/s   ({wall:.3f} s per run)")
 
 
-SECTIONS: dict[str, Callable[[], None]] = {"sim": bench_sim, "planners": bench_planners}
+def compose(overrides: list[str]):
+    from pathlib import Path
+
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        return hydra_compose(config_name="config", overrides=overrides)
+
+
+def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
+    """CA-RRT's wall-clock against weighted RRT's, same instances, same run, one core.
+
+    Both run the full budget (no stop at saturation), so the ratio is the cost of an iteration.
+    "cold": the first run of a process, every view new to the policy; "warm": later runs of a
+    sweep worker, whose policy already knows the views it met on earlier maps.
+    """
+    import hydra
+
+    from carrt.bc import policy as policy_module
+    from carrt.planners import Problem
+    from carrt.reach import reachable_positions
+
+    cfg = compose(["planner=ca_rrt", f"env.id={env_id}"])
+    weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
+    policy_module._LOADED.clear()
+    ca = hydra.utils.instantiate(
+        cfg.planner, _convert_="all"
+    )  # trains if the checkpoint is missing
+    seeds = (0, 1, 2, 3, 4)
+    walls = {"weighted_rrt": [], "ca_rrt cold": [], "ca_rrt warm": []}
+    extras = []
+    for s in seeds:
+        for name in ("weighted_rrt", "ca_rrt"):
+            sim = Simulator.make(env_id, s)
+            problem = Problem(sim, env_id, s, reachable_positions(sim.env))
+            planner = weighted if name == "weighted_rrt" else ca
+            if name == "ca_rrt":
+                ca.prior.policy.cache.clear()  # cold: nothing known
+            start = time.perf_counter()
+            result = planner.explore(problem, np.random.default_rng(s), budget, False)
+            walls[name if name == "weighted_rrt" else "ca_rrt cold"].append(
+                time.perf_counter() - start
+            )
+            if name == "ca_rrt":
+                extras.append(result.extras)
+                sim = Simulator.make(env_id, s + 100)  # warm: a new map, known views kept
+                problem = Problem(sim, env_id, s + 100, reachable_positions(sim.env))
+                start = time.perf_counter()
+                planner.explore(problem, np.random.default_rng(s), budget, False)
+                walls["ca_rrt warm"].append(time.perf_counter() - start)
+    base = statistics.median(walls["weighted_rrt"])
+    print(
+        f"\n== CA-RRT vs weighted RRT on {env_id}, budget {budget} (full), "
+        f"median of {len(seeds)} instances, one core =="
+    )
+    for name, w in walls.items():
+        print(
+            f"  {name:14s} {statistics.median(w):8.3f} s per run   "
+            f"{statistics.median(w) / base:6.2f}x weighted RRT"
+        )
+    misses = statistics.median(e["bc_view_cache_misses"] for e in extras)
+    infer = statistics.median(e["bc_inference_s"] for e in extras)
+    print(
+        f"  ca_rrt cold: {misses:.0f} views through the network, "
+        f"{infer:.3f} s rendering + inference"
+    )
+
+
+def bench_rollouts(instances: int = 12) -> None:
+    """How far CA-RRT's seeding rollouts reach (positions, mean over instances) for several K x N:
+    the measurement behind conf/planner/ca_rrt.yaml's choice. Not a timing."""
+    import hydra
+
+    from carrt.planners import Problem, ca_rrt
+    from carrt.reach import reachable_positions
+
+    cfg = compose(["planner=ca_rrt"])
+    prior = hydra.utils.instantiate(cfg.planner, _convert_="all").prior
+    print(f"\n== CA-RRT rollout reach, mean positions over instances 0-{instances - 1} ==")
+    for env_id in ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0"):
+        for k, n in ((4, 100), (4, 200), (8, 100), (8, 200), (16, 100)):
+            reach = []
+            for s in range(instances):
+                sim = Simulator.make(env_id, s)
+                problem = Problem(sim, env_id, s, reachable_positions(sim.env))
+                planner = ca_rrt(prior.policy, prior.smoothing, list(cfg.hand_weights), k, n)
+                reach.append(planner.explore(problem, np.random.default_rng(s), 0).positions_seeded)
+            total = len(problem.reachable)
+            print(f"  {env_id:30s} K={k:2d} N={n:3d}  {np.mean(reach):6.1f} of {total}")
+
+
+SECTIONS: dict[str, Callable[[], None]] = {
+    "sim": bench_sim,
+    "planners": bench_planners,
+    "ca_rrt": bench_ca_rrt,
+    "rollouts": bench_rollouts,
+}
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -42,6 +42,10 @@ REQUIRED_KEYS = (
 )
 
 
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
 class RecordError(ValueError):
     """A run record that cannot be read: missing, truncated, foreign or of a future schema."""
 
@@ -53,6 +57,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it private; results are for sharing
         write(Path(tmp))
         os.replace(tmp, path)
     except BaseException:

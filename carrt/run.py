@@ -11,12 +11,14 @@ Compose, instantiate, run, record: the planner is built from `conf/planner/*.yam
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import os
 import platform
 import resource
 import sys
 import time
+import traceback
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -25,6 +27,7 @@ import gymnasium as gym
 import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
+from hydra.errors import InstantiationException
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
@@ -78,7 +81,8 @@ def _non_negative_int(name: str, value: Any) -> int:
 def build_problem(cfg: DictConfig) -> Problem:
     # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
     # `__main__` and never runs this module's imports, and the import registers the paper's ids.
-
+    # (import_module, not an import statement, so that no linter takes it for a duplicate.)
+    importlib.import_module("carrt.envs")
     instance = _non_negative_int("instance", cfg.instance)
     env = gym.make(cfg.env.id, **OmegaConf.to_container(cfg.env.kwargs, resolve=True))
     env.reset(seed=instance)
@@ -182,12 +186,33 @@ def summary_line(record: dict[str, Any], run_dir: Path) -> str:
     )
 
 
+def _root_message(error: BaseException) -> str:
+    """The message of the error that started it all (Hydra wraps errors raised while building)."""
+    while error.__cause__ is not None or (
+        isinstance(error, InstantiationException) and error.__context__ is not None
+    ):
+        error = error.__cause__ or error.__context__
+    return str(error)
+
+
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> None:
     hydra_cfg = HydraConfig.get()
     run_dir = Path(hydra_cfg.runtime.output_dir)
-    interactive = hydra_cfg.mode == RunMode.RUN and bool(cfg.progress) and sys.stderr.isatty()
-    record = run(cfg, run_dir, show_progress=interactive)
+    single = hydra_cfg.mode == RunMode.RUN
+    interactive = single and bool(cfg.progress) and sys.stderr.isatty()
+    try:
+        record = run(cfg, run_dir, show_progress=interactive)
+    except Exception as e:
+        if not single:
+            # a worker's traceback does not survive the trip back to the launcher: print it here
+            traceback.print_exc()
+            raise
+        if not isinstance(e, ValueError | InstantiationException):
+            raise
+        # bad input: one clear message, no traceback, and nothing written
+        print(f"carrt.run: error: {_root_message(e)}", file=sys.stderr)
+        sys.exit(2)
     # one write of the whole line: parallel workers share the pipe, and a single write below
     # PIPE_BUF never interleaves with another
     sys.stdout.flush()

@@ -263,6 +263,14 @@ class Simulator:
         """The agent's point-of-view RGB image of the current state (56x56x3 at tile size 8)."""
         return self.env.get_pov_render(tile_size)
 
+    def view_signature(self) -> bytes:
+        """What determines `first_person_view` exactly: the rotated 7x7 window's object encodings
+        (occluded cells too: minigrid draws them, unhighlighted), its visibility mask and the
+        carried object, which minigrid draws at the agent's cell. Equal signatures give equal
+        images on any instance, so a cache keyed by it is shared across maps."""
+        grid, vis = self.env.gen_obs_grid()
+        return grid.encode().tobytes() + np.packbits(vis).tobytes()
+
     def view(self, state: State, tile_size: int = 8) -> np.ndarray:
         self.restore(state)
         return self.first_person_view(tile_size)

@@ -108,7 +108,7 @@ def check_result(result, problem: Problem, budget: int) -> None:
         assert result.positions_found < len(problem.reachable)
 
 
-# -- determinism ---------------------------------------------------------------------------------
+# -- determinism ----------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("kind", ["rrt", "weighted_rrt", "go_explore", "hs_rrt"])
@@ -149,7 +149,7 @@ def test_oracle_leaves_the_simulator_at_the_start():
     assert Oracle().explore(problem, planner_rng(1), 1000).discoveries == first.discoveries
 
 
-# -- invariants on every env ---------------------------------------------------------------------
+# -- invariants on every env ----------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("env_id", ALL_ENVS)
@@ -187,7 +187,7 @@ def test_oracle_stops_with_a_clear_error_at_its_bound():
     assert problem.sim.snapshot() == problem.start
 
 
-# -- saturation ----------------------------------------------------------------------------------
+# -- saturation -----------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -234,7 +234,7 @@ def test_a_smaller_budget_is_a_prefix_of_a_larger_one():
     assert small.discoveries == [d for d in large.discoveries if d[0] <= 700]
 
 
-# -- budgets -------------------------------------------------------------------------------------
+# -- budgets --------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("kind", ["rrt", "weighted_rrt", "hs_rrt", "go_explore", "oracle"])
@@ -268,7 +268,7 @@ def test_numpy_integer_budget_is_accepted():
     assert result.iterations == 50
 
 
-# -- HS-RRT --------------------------------------------------------------------------------------
+# -- HS-RRT ---------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("env_id", list(PAPER_ENVS))
@@ -304,7 +304,7 @@ def test_hs_rrt_refuses_a_foreign_instance():
     assert result.positions_seeded == len(demo_positions(demo))
 
 
-# -- the oracle ----------------------------------------------------------------------------------
+# -- the oracle -----------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("instance", [0, 1, 2, 5])
@@ -342,7 +342,7 @@ def test_without_ground_truth_planners_never_saturate():
     assert result.iterations == 3000
 
 
-# -- priors --------------------------------------------------------------------------------------
+# -- priors ---------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -391,7 +391,7 @@ def test_the_prior_steers_the_actions():
     assert still.positions_found == 1
 
 
-# -- the tree and its index ----------------------------------------------------------------------
+# -- the tree and its index -----------------------------------------------------------------------
 
 
 def _state(x, y, d=0, objs=()):

@@ -6,6 +6,7 @@ import itertools
 import json
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pandas as pd
@@ -24,14 +25,23 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 WEIGHTS = [0.15, 0.15, 0.4, 0.1, 0.05, 0.15, 0.0]
 
 
+# cloned policies trained by these tests stay out of the project's outputs/
+MODELS = tempfile.mkdtemp(prefix="carrt-test-models-")
+
+
 def make_cfg(*overrides: str):
+    """The config with `overrides`; weighted RRT unless a planner is named (the default planner
+    is CA-RRT, whose own tests are in test_bc.py)."""
+    base = ["budget=300", "progress=false", f"models_dir={MODELS}"]
+    if not any(o.startswith("planner=") for o in overrides):
+        base.append("planner=weighted_rrt")
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        return compose(config_name="config", overrides=["budget=300", "progress=false", *overrides])
+        return compose(config_name="config", overrides=[*base, *overrides])
 
 
 def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "carrt.run", *args],
+        [sys.executable, "-m", "carrt.run", *args, f"models_dir={MODELS}"],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -66,7 +76,7 @@ def check_run_dir(run_dir: Path) -> dict:
     return record
 
 
-# -- in process ----------------------------------------------------------------------------------
+# -- in process -----------------------------------------------------------------------------------
 
 
 def test_run_writes_a_complete_run_dir(tmp_path):
@@ -164,12 +174,14 @@ def test_invalid_values_are_refused_in_process(tmp_path, override, text):
 
 def test_every_planner_config_runs(tmp_path):
     for name in sorted(p.stem for p in (CONF / "planner").glob("*.yaml")):
-        record = run(make_cfg(f"planner={name}", "seed=1"), tmp_path / name)
+        # HS-RRT runs only on its demonstration's instance
+        instance = ["instance=${demo.instance}"] if name == "hs_rrt" else []
+        record = run(make_cfg(f"planner={name}", "seed=1", *instance), tmp_path / name)
         check_run_dir(tmp_path / name)
         assert record["planner"] == name
 
 
-# -- the command line ----------------------------------------------------------------------------
+# -- the command line -----------------------------------------------------------------------------
 
 
 def test_joblib_multirun_leaves_complete_run_dirs(tmp_path):
@@ -224,7 +236,11 @@ def test_invalid_budget_is_refused_on_the_command_line(tmp_path, value, text):
 def test_stock_minigrid_env_from_the_command_line(tmp_path):
     run_dir = tmp_path / "run"
     proc = cli(
-        "env=minigrid", "env.id=MiniGrid-DoorKey-5x5-v0", "budget=200", f"hydra.run.dir={run_dir}"
+        "env=minigrid",
+        "env.id=MiniGrid-DoorKey-5x5-v0",
+        "budget=200",
+        "planner=weighted_rrt",
+        f"hydra.run.dir={run_dir}",
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "coverage.png" in proc.stdout

@@ -5,6 +5,7 @@ position: a breadth-first search over simulator states finds each position's fir
 shortest action sequence to it), and the union of those shortest paths is the tree such a
 planner would grow. Each node of that union, but the root, is one expansion; expanding them in
 breadth-first order gives its discovery curve. Its `env_steps` is what the search itself cost.
+The search skips door-closing toggles, which no shortest path contains.
 """
 
 from __future__ import annotations
@@ -12,9 +13,19 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+from minigrid.core.world_object import Door
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
-from carrt.sim import N_ACTIONS
+from carrt.sim import DX, DY, N_ACTIONS, TOGGLE, Simulator
+
+
+def _faces_open_door(sim: Simulator) -> bool:
+    x, y, d, _ = sim.snapshot()
+    fx, fy = x + DX[d], y + DY[d]
+    if not (0 <= fx < sim.width and 0 <= fy < sim.height):
+        return False
+    cell = sim.env.grid.grid[fy * sim.width + fx]
+    return isinstance(cell, Door) and cell.is_open
 
 
 class Oracle:
@@ -22,7 +33,7 @@ class Oracle:
     space grows with every key (CascadingLockDoor-3 and -4 are past any bound), and the oracle
     stops with an error naming the bound instead of filling the memory."""
 
-    def __init__(self, name: str = "oracle", max_states: int = 2_000_000):
+    def __init__(self, name: str = "oracle", max_states: int = 5_000_000):
         self.name = name
         self.max_states = max_states
 
@@ -52,6 +63,11 @@ class Oracle:
             state = states[node]
             for action in range(N_ACTIONS - 1):  # `done` changes nothing
                 sim.restore(state)
+                if action == TOGGLE and _faces_open_door(sim):
+                    # Closing a door is never on a shortest path: it enables nothing, and a
+                    # path that closes and reopens it is longer. Pruning it keeps every
+                    # distance and shrinks the search (doors multiply the states).
+                    continue
                 terminal = sim.step(action)
                 child = sim.snapshot()
                 if child in index:

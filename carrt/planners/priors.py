@@ -6,6 +6,7 @@ A prior gives cumulative weights over minigrid's seven actions for the node bein
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from itertools import accumulate
 
@@ -40,3 +41,138 @@ class FixedPrior:
     @classmethod
     def uniform(cls) -> FixedPrior:
         return cls([1.0] * N_ACTIONS)
+
+
+class LaplaceSmoothing:
+    """The paper's schedule (Sec. IV-B): p'(a) = (p(a) + alpha) / (1 + alpha |A|), with
+    alpha = alpha0 + rate * iteration; once alpha >= cutoff the hand weights take over.
+
+    The paper's values: alpha0 = 0.1 and cutoff 0.5, rate 1e-5 per iteration on the DualHallway
+    family and 1e-3 on CascadingLockDoor (each env config names its rate).
+    """
+
+    def __init__(self, alpha0: float = 0.1, rate: float = 1e-5, cutoff: float | None = 0.5):
+        if alpha0 < 0 or rate < 0:
+            raise ValueError(f"alpha0={alpha0} and rate={rate} must be non-negative")
+        self.alpha0, self.rate, self.cutoff = float(alpha0), float(rate), cutoff
+
+    def alpha(self, iteration: int) -> float:
+        return self.alpha0 + self.rate * iteration
+
+    def switch_at(self) -> float:
+        """The first iteration at which the hand weights take over (inf: never)."""
+        if self.cutoff is None:
+            return float("inf")
+        if self.rate == 0:
+            return 0.0 if self.alpha0 >= self.cutoff else float("inf")
+        return max(0.0, (self.cutoff - self.alpha0) / self.rate)
+
+    def smooth(self, raw_cum: list[float], iteration: int) -> list[float] | None:
+        """Smoothed cumulative probabilities, or None once the hand weights take over."""
+        alpha = self.alpha(iteration)
+        if self.cutoff is not None and alpha >= self.cutoff:
+            return None
+        scale = 1.0 + alpha * N_ACTIONS
+        return [(c + alpha * (k + 1)) / scale for k, c in enumerate(raw_cum)]
+
+
+class NoSmoothing:
+    """The raw cloned probabilities throughout (for ablations)."""
+
+    def switch_at(self) -> float:
+        return float("inf")
+
+    def smooth(self, raw_cum: list[float], iteration: int) -> list[float]:
+        return raw_cum
+
+
+class ClonedPrior:
+    """CA-RRT's prior: the cloned policy's probabilities for the view at the node, smoothed,
+    with a switch to the hand weights once the smoothing reaches its cutoff.
+
+    The view is a deterministic function of the state, and a node's state never changes, so
+    each node's probabilities are looked up once; across nodes they are cached by what
+    determines the view on this instance (agent cell and direction, what it carries, and the
+    state of every mutable object inside its 7x7 view), so that a view goes through the network
+    once per run however many states share it.
+    """
+
+    def __init__(self, policy, smoothing, fallback: Sequence[float]):
+        self.policy = policy
+        self.smoothing = smoothing
+        self.fallback = FixedPrior(fallback)
+        self._switch = smoothing.switch_at()
+        self.sim = None
+
+    def start(self, problem) -> None:
+        self.sim = problem.sim
+        self._node: dict[int, list[float]] = {}
+        self._view: dict[tuple, list[float]] = {}
+        self.hits = self.shared_hits = self.misses = 0
+        self.inference_s = 0.0
+        self.lookups = 0
+
+    def view_key(self, state: State) -> tuple:
+        x, y, d, objs = state
+        # minigrid's view window: 7 cells ahead, 3 to each side (get_view_exts)
+        if d == 0:
+            x0, y0 = x, y - 3
+        elif d == 1:
+            x0, y0 = x - 3, y
+        elif d == 2:
+            x0, y0 = x - 6, y - 3
+        else:
+            x0, y0 = x - 3, y - 6
+        width = self.sim.width
+        local = []
+        for slot, code in enumerate(objs):
+            loc = code >> 8
+            if loc == 1:
+                local.append((slot, code))
+            elif loc >= 2:
+                ox, oy = (loc - 2) % width, (loc - 2) // width
+                if x0 <= ox < x0 + 7 and y0 <= oy < y0 + 7:
+                    local.append((slot, code))
+        return (x, y, d, tuple(local))
+
+    def raw(self, state: State) -> list[float]:
+        """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
+        key = self.view_key(state)
+        cum = self._view.get(key)
+        if cum is None:
+            signature = self.sim.view_signature()
+            cum = self.policy.cache.get(signature)
+            if cum is None:  # a view the network has not seen: render it and ask
+                self.misses += 1
+                start = time.perf_counter()
+                probs = self.policy.probabilities(self.sim.first_person_view()[None])[0]
+                self.inference_s += time.perf_counter() - start
+                cum = list(accumulate(probs.tolist()))
+                cum[-1] = 1.0
+                self.policy.cache[signature] = cum
+            else:
+                self.shared_hits += 1
+            self._view[key] = cum
+        else:
+            self.hits += 1
+        return cum
+
+    def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
+        if iteration >= self._switch:
+            return self.fallback._cum
+        raw = self._node.get(node) if node is not None else None
+        if raw is None:
+            raw = self.raw(state)
+            if node is not None:
+                self._node[node] = raw
+        return self.smoothing.smooth(raw, iteration) or self.fallback._cum
+
+    def stats(self) -> dict:
+        return {
+            "bc_view_cache_hits": self.hits,
+            # views first met in this run but cached from an earlier run of this process
+            "bc_view_cache_shared_hits": self.shared_hits,
+            "bc_view_cache_misses": self.misses,
+            "bc_inference_s": round(self.inference_s, 4),
+            "bc_switch_iteration": None if self._switch == float("inf") else self._switch,
+        }

@@ -61,11 +61,11 @@ class RRT:
         sim.restore(root)
         tree.add(root, parent=-1)
         found.record((root[0], root[1]), 0)
-        extras = dict(self.seeder.seed(tree, problem, rng, found) or {})
-        positions_seeded = len(found)
         prior = self.prior
         if hasattr(prior, "start"):
-            prior.start(problem)
+            prior.start(problem)  # before seeding: a seeder may draw from the prior
+        extras = dict(self.seeder.seed(tree, problem, rng, found) or {})
+        positions_seeded = len(found)
         width, height = sim.width, sim.height
         index, states = tree.index, tree.states
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot

@@ -41,3 +41,38 @@ class DemonstrationSeeder:
             if terminal:
                 break
         return {"demo_steps": replayed}
+
+
+class RolloutSeeder:
+    """CA-RRT's seeding (the paper's Algorithm 1, lines 3-8): K rollouts of N steps of the cloned
+    policy from the start state, actions drawn from its smoothed probabilities (at iteration 0);
+    every visited state joins the tree. Rollout steps are counted in env_steps, not iterations.
+    """
+
+    def __init__(self, prior, rollouts: int, steps: int):
+        if rollouts < 0 or steps < 0:
+            raise ValueError(f"rollouts={rollouts} and steps={steps} must be non-negative")
+        self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
+
+    def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
+        from bisect import bisect_right
+
+        sim = problem.sim
+        root = tree.states[0]
+        for _ in range(self.rollouts):
+            sim.restore(root)
+            parent, state = 0, root
+            for u in rng.random(self.steps).tolist():
+                cum = self.prior.cumulative(None, state, 0)
+                terminal = sim.step(bisect_right(cum, u * cum[-1]))
+                state = sim.snapshot()
+                node = tree.add(state, parent, expandable=not terminal)
+                parent = tree.node_of[state] if node is None else node
+                found.record((state[0], state[1]), 0)
+                if terminal:
+                    break
+        return {
+            "rollout_positions": len(found),
+            "rollouts": self.rollouts,
+            "rollout_steps": self.steps,
+        }

@@ -1,5 +1,12 @@
 # CascadingLockDoor: two 6x6 rooms behind MultiLockDoors (8 x 15), 74 positions.
 # More rooms: env.id=CARRT/CascadingLockDoor-3-v0 (or -4-v0).
+defaults:
+  # CA-RRT and HS-RRT learn from the CascadingLockDoor demonstration here
+  - override /demo@_global_.demo: cascading_lock_door
+
 name: cascading_lock_door
 id: CARRT/CascadingLockDoor-v0
 kwargs: {}
+# Laplace smoothing growth per iteration for CA-RRT (the paper: 1e-5 on the DualHallway family,
+# 1e-3 on CascadingLockDoor).
+smoothing_rate: 1.0e-3

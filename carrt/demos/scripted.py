@@ -1,0 +1,361 @@
+"""The scripted tester: plays a map the way a human tester would, to make the shipped demos.
+
+A behaviour-cloning policy is later trained on its (first-person view, action) pairs, so it
+plays like a person at the keyboard, not like a search: it walks to a few purposeful targets
+(a room's corners, a door, a key) along shortest paths that prefer going straight (a path with
+fewer turns is shorter, and among equal ones the breadth-first search tries `forward` first),
+turns to face what it wants to use and uses it. Every move is planned by breadth-first search
+over `Simulator` states, so the actions are valid on the instance by construction, and the
+tester is deterministic: one instance, one action list.
+
+DualHallway family (any instance, sideways or not): tour the start room once round its walls;
+open the entry door of the hallway nearer the start; walk down that hallway along the door's
+column; open the hallway's exit door; tour the last room (round its walls, then its inner ring),
+opening the final door on the way and stepping into it and back; then go back up the same
+hallway along its other column and return into the start room. It opens exactly three doors:
+the entry and exit doors of one hallway and the final door. On the paper's map that covers
+126-134 of the 213 positions (the paper's human demonstration: 134).
+
+CascadingLockDoor (2, 3 or 4 rooms, any instance): at each door in turn, as long as it is
+locked: use the key in hand if the door still has its lock, otherwise put the key down beside
+the agent and fetch the nearest key the door needs (going back through open doors if need be),
+then walk through. On the paper's map: pick up key 0, open door 0 with it, carry it through,
+open door 1's c0 lock with it, drop it, pick up key 1, open door 1, and step into door 1's cell.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+from minigrid.core.world_object import Door, Key
+
+from carrt.demos.base import Demonstration
+from carrt.sim import DROP, DX, DY, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator, State
+
+Cell = tuple[int, int]
+# breadth-first order: among paths of equal length, the one that goes straight first wins
+MOVES = (FORWARD, LEFT, RIGHT)
+
+
+class ScriptError(RuntimeError):
+    """The scripted tester cannot do what it planned on this instance."""
+
+
+class Tester:
+    """Plays actions on a `Simulator` and keeps them; moves are planned by BFS."""
+
+    def __init__(self, sim: Simulator, label: str):
+        self.sim = sim
+        self.env = sim.env
+        self.label = label
+        self.actions: list[int] = []
+
+    # -- primitives ------------------------------------------------------------------------------
+
+    def act(self, action: int) -> None:
+        self.sim.step(action)
+        self.actions.append(action)
+
+    @property
+    def cell(self) -> Cell:
+        x, y, _, _ = self.sim.snapshot()
+        return x, y
+
+    def front(self, state: State | None = None) -> Cell:
+        x, y, d, _ = state if state is not None else self.sim.snapshot()
+        return x + DX[d], y + DY[d]
+
+    def obj(self, cell: Cell):
+        return self.env.grid.get(*cell)
+
+    def plan(self, goal: Callable[[State], bool], what: str) -> list[int]:
+        """Shortest list of moves (forward/left/right) to a state satisfying `goal`."""
+        sim = self.sim
+        start = sim.snapshot()
+        parents: dict[State, tuple[State, int] | None] = {start: None}
+        queue = deque([start])
+        found = start if goal(start) else None
+        try:
+            while queue and found is None:
+                state = queue.popleft()
+                for action in MOVES:
+                    sim.restore(state)
+                    terminal = sim.step(action)
+                    child = sim.snapshot()
+                    if child in parents:
+                        continue
+                    parents[child] = (state, action)
+                    if goal(child):
+                        found = child
+                        break
+                    if not terminal:
+                        queue.append(child)
+        finally:
+            sim.restore(start)
+        if found is None:
+            raise ScriptError(f"scripted tester on {self.label}: cannot {what}")
+        moves = []
+        while parents[found] is not None:
+            found, action = parents[found]
+            moves.append(action)
+        return moves[::-1]
+
+    def walk(self, goal: Callable[[State], bool], what: str) -> None:
+        for action in self.plan(goal, what):
+            self.act(action)
+
+    def goto(self, cell: Cell) -> None:
+        self.walk(lambda s: (s[0], s[1]) == cell, f"walk to {cell}")
+
+    def face(self, cell: Cell) -> None:
+        """Stand next to `cell`, facing it."""
+        self.walk(lambda s: self.front(s) == cell, f"face {cell}")
+
+    def region(self, cell: Cell, blocked: Cell | None = None) -> set[Cell]:
+        """The cells the agent could walk to from `cell` (optionally with `blocked` taken)."""
+        seen, frontier = {cell}, [cell]
+        while frontier:
+            x, y = frontier.pop()
+            for d in range(4):
+                n = (x + DX[d], y + DY[d])
+                if n not in seen and n != blocked and self.free(n):
+                    seen.add(n)
+                    frontier.append(n)
+        return seen
+
+    def turn_around(self) -> None:
+        self.act(LEFT)
+        self.act(LEFT)
+
+    def free(self, cell: Cell) -> bool:
+        obj = self.obj(cell)
+        return obj is None or obj.can_overlap()
+
+    def demonstration(self, env_id: str, instance: int, env_kwargs: dict[str, Any], name: str):
+        return Demonstration(
+            env_id=env_id,
+            instance=instance,
+            actions=tuple(self.actions),
+            source="scripted",
+            env_kwargs=dict(env_kwargs),
+            name=name,
+        )
+
+
+# -- DualHallway ----------------------------------------------------------------------------------
+
+
+def _dist(a: Cell, b: Cell) -> int:
+    return abs(a[0] - b[0]) + abs(a[1] - b[1])
+
+
+def _tour(t: Tester, corners: list[Cell]) -> None:
+    """Walk round a ring of corners, starting at the nearest one, in the direction that takes
+    fewer actions (ties: the order given), back to the first corner."""
+    free = [c for c in corners if t.free(c)]
+    if not free:
+        return
+    lengths = [len(t.plan(lambda s, c=c: (s[0], s[1]) == c, f"walk to {c}")) for c in free]
+    first = free[lengths.index(min(lengths))]
+    i = corners.index(first)
+    ring = corners[i:] + corners[:i]
+    best = None
+    start, n = t.sim.snapshot(), len(t.actions)
+    for order in (ring, [ring[0], *ring[:0:-1]]):
+        for c in [*order, order[0]]:
+            if t.free(c):
+                t.goto(c)
+        cost = len(t.actions) - n
+        if best is None or cost < best[0]:
+            best = (cost, order)
+        t.sim.restore(start)
+        del t.actions[n:]
+    for c in [*best[1], best[1][0]]:
+        if t.free(c):
+            t.goto(c)
+
+
+def _dual_hallway(t: Tester) -> dict[str, Any]:
+    env = t.env
+    xy = env._xy  # (along, across) -> (x, y): the same script plays the sideways map
+    cross, depth, length = env.cross, env.room_depth, env.length
+    entry, exit_ = depth + 1, depth + env.hallway_length + 2
+    last = length - 1
+
+    def door_at(along: int) -> list[int]:
+        return [a for a in range(1, cross - 1) if isinstance(env.grid.get(*xy(along, a)), Door)]
+
+    def ring(top: int, bottom: int, low: int, high: int) -> list[Cell]:
+        return [xy(top, low), xy(top, high), xy(bottom, high), xy(bottom, low)]
+
+    mid = [cross // 2 - 1, cross // 2] if cross % 2 == 0 else [cross // 2]
+    halls = [list(range(1, mid[0])), list(range(mid[-1] + 1, cross - 1))]
+    entries, exits, finals = door_at(entry), door_at(exit_), door_at(last)
+    if len(entries) != 2 or len(exits) != 2 or len(finals) != 1:
+        raise ScriptError(f"scripted tester on {t.label}: this is not a DualHallway layout")
+
+    # 1. the start room, once round its walls, ending where it began
+    _tour(t, ring(1, depth, 1, cross - 2))
+
+    # 2. the entry door of the nearer hallway (by actions to face it)
+    def cost(a: int) -> int:
+        door = xy(entry, a)
+        return len(t.plan(lambda s: t.front(s) == door, "face a hallway door"))
+
+    ax = min(entries, key=lambda a: (cost(a), a))
+    hall = next(h for h in halls if ax in h)
+    (ex,) = (a for a in exits if a in hall)
+    bx = next(a for a in hall if a != ax) if len(hall) > 1 else ax
+    t.face(xy(entry, ax))
+    t.act(TOGGLE)
+    t.goto(xy(entry + 1, ax))
+
+    # 3. down the hallway along the door's column, and through its exit door
+    t.goto(xy(exit_ - 1, ax))
+    t.face(xy(exit_, ex))
+    t.act(TOGGLE)
+    t.goto(xy(exit_ + 1, ex))
+
+    # 4. the last room: round its walls (the final door on the way: open it, step in and back
+    # out), then its inner ring
+    fx = finals[0]
+    outer = ring(exit_ + 1, last - 1, 1, cross - 2)
+    here = xy(exit_ + 1, ex)
+    near_low = _dist(here, outer[0]) <= _dist(here, outer[1])
+    order = [outer[0], outer[3], outer[2], outer[1]] if near_low else [*outer[1:], outer[0]]
+    for c in order[:2]:
+        t.goto(c)
+    t.face(xy(last, fx))
+    t.act(TOGGLE)
+    t.act(FORWARD)  # into the final door's cell
+    t.turn_around()
+    t.act(FORWARD)
+    for c in order[2:]:
+        t.goto(c)
+    if depth >= 3 and cross >= 6:
+        _tour(t, ring(exit_ + 2, last - 2, 2, cross - 3))
+
+    # 5. back up the same hallway along its other column, into the start room
+    t.goto(xy(exit_ - 1, ex))
+    t.goto(xy(exit_ - 1, bx))
+    t.goto(xy(entry + 1, bx))
+    t.goto(xy(entry - 1, ax))
+    return {"hallway": halls.index(hall), "opened": [xy(entry, ax), xy(exit_, ex), xy(last, fx)]}
+
+
+# -- CascadingLockDoor ----------------------------------------------------------------------------
+
+
+def _cascading_lock_door(t: Tester) -> dict[str, Any]:
+    env = t.env
+    doors = list(env.doors)
+    door_cells = [tuple(int(v) for v in d.cur_pos) for d in doors]
+    # no key may be put down next to a door: it would stand in the way through it
+    beside_doors = {(x, y + dy) for x, y in door_cells for dy in (-1, 1)}
+
+    def carrying() -> Key | None:
+        return env.carrying
+
+    def put_down() -> None:
+        def ok(s: State) -> bool:
+            cell = t.front(s)
+            inside = 0 <= cell[0] < env.width and 0 <= cell[1] < env.height
+            if not inside or env.grid.get(*cell) is not None or cell in beside_doors:
+                return False
+            # and never where it would wall the agent in (or off any cell it could walk to)
+            here = (s[0], s[1])
+            return len(t.region(here, blocked=cell)) == len(t.region(here)) - 1
+
+        t.walk(ok, "find a free cell to put the key down")
+        t.act(DROP)
+
+    def fetch(colours: frozenset[str] | None = None, cell: Cell | None = None) -> None:
+        def ok(s: State) -> bool:
+            obj = env.grid.get(*t.front(s))
+            if cell is not None:
+                return t.front(s) == cell
+            return isinstance(obj, Key) and obj.color in colours
+
+        t.walk(ok, f"reach a key of colour {sorted(colours or [])}")
+        t.act(PICKUP)
+
+    for i, (door, cell) in enumerate(zip(doors, door_cells, strict=True)):
+        front = (cell[0], cell[1] - 1)
+        while door.is_locked:
+            held = carrying()
+            blocker = env.grid.get(*front)
+            if blocker is not None:  # a key lies where the agent must stand to use the door
+                if held is not None:
+                    put_down()
+                fetch(cell=front)
+            elif held is not None and held.color in door.locks:
+                t.face(cell)
+                before = door.locks
+                t.act(TOGGLE)
+                if door.locks == before:
+                    raise ScriptError(f"scripted tester on {t.label}: door {i} did not unlock")
+            else:
+                if held is not None:
+                    put_down()
+                fetch(colours=frozenset(door.locks))
+        if not door.is_open:
+            t.face(cell)
+            t.act(TOGGLE)
+        beyond = (cell[0], cell[1] + 1)
+        if i < len(doors) - 1 and env.grid.get(*beyond) is not None:
+            # a key lies just past the door: free a hand, pick it up, carry it out of the way
+            if carrying() is not None:
+                put_down()
+            fetch(cell=beyond)
+            t.goto(beyond)
+            put_down()
+            continue
+        t.goto(cell)  # into the door's cell
+        if i < len(doors) - 1:
+            t.goto(beyond)
+    return {"doors": len(doors)}
+
+
+# -- entry ----------------------------------------------------------------------------------------
+
+SCRIPTS: dict[str, Callable[[Tester], dict[str, Any]]] = {
+    "DualHallwayEnv": _dual_hallway,
+    "CascadingLockDoorEnv": _cascading_lock_door,
+}
+
+
+def scripted_demo(
+    env_id: str,
+    instance: int,
+    env_kwargs: dict[str, Any] | None = None,
+    name: str = "",
+) -> Demonstration:
+    """The scripted tester's demonstration on `env_id` instance `instance`."""
+    env_kwargs = dict(env_kwargs or {})
+    sim = Simulator.make(env_id, instance, **env_kwargs)
+    kind = type(sim.env).__name__
+    if kind not in SCRIPTS:
+        raise ValueError(
+            f"the scripted tester plays {sorted(SCRIPTS)} maps, not {kind} ({env_id}): record "
+            "a demonstration by hand with python -m carrt.record"
+        )
+    t = Tester(sim, f"{env_id} instance {instance}")
+    SCRIPTS[kind](t)
+    return t.demonstration(env_id, instance, env_kwargs, name)
+
+
+def demo_positions(demo: Demonstration) -> list[Cell]:
+    """The distinct positions a demonstration visits, in the order it first reaches them."""
+    sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
+    seen = {sim.snapshot()[:2]: None}
+    for action in demo.actions:
+        terminal = sim.step(int(action))
+        seen.setdefault(sim.snapshot()[:2], None)
+        if terminal:
+            break
+    return list(seen)
+
+
+__all__ = ["ScriptError", "Tester", "demo_positions", "scripted_demo"]

@@ -1,0 +1,15 @@
+"""The demonstrations shipped inside the package (carrt/demos/data/<name>).
+
+They are made by the scripted tester (`python -m carrt.demos.make`) on instance 1_000_000
+(`DEMO_INSTANCE`), outside every sweep's seed range, so that no evaluation run ever sees the map
+a demonstration was played on (ARCHITECTURE.md). conf/demo/<name>.yaml loads each one.
+"""
+
+from __future__ import annotations
+
+DEMO_INSTANCE = 1_000_000
+# name -> (env id, instance, env kwargs)
+SHIPPED: dict[str, tuple[str, int, dict]] = {
+    "dual_hallway": ("CARRT/DualHallway-v0", DEMO_INSTANCE, {}),
+    "cascading_lock_door": ("CARRT/CascadingLockDoor-v0", DEMO_INSTANCE, {}),
+}

@@ -1,0 +1,2 @@
+# The raw cloned probabilities throughout: no smoothing, no switch to the hand weights.
+_target_: carrt.planners.NoSmoothing

@@ -1,0 +1,354 @@
+"""carrt.aggregate on hand-made run records: every number checked against a hand count."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from carrt import aggregate as agg
+from carrt import records
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV_IDS = {
+    "dual_hallway": "CARRT/DualHallway-v0",
+    "cascading_lock_door": "CARRT/CascadingLockDoor-v0",
+    "sideways": "CARRT/SidewaysDualHallway-v0",
+}
+
+
+def make_run(
+    root: Path,
+    env: str,
+    planner: str,
+    seed: int,
+    found_at: list[int],
+    budget: int = 1000,
+    reachable: int | None = None,
+    saturated: bool | None = None,
+    **extra,
+) -> Path:
+    """A complete run dir: one discovery per entry of `found_at` (iteration 0: seeded).
+
+    By default the run saturates iff it found `reachable` positions (default: all of them)."""
+    reachable = len(found_at) if reachable is None else reachable
+    saturated = len(found_at) >= reachable if saturated is None else saturated
+    run_dir = root / env / planner / f"seed={seed}"
+    records.write_discoveries(
+        run_dir / records.DISCOVERIES, [(it, i, 0) for i, it in enumerate(sorted(found_at))]
+    )
+    record = {
+        "schema": records.SCHEMA,
+        "env": env,
+        "env_id": ENV_IDS.get(env, f"CARRT/{env}-v0"),
+        "instance": seed,
+        "planner": planner,
+        "seed": seed,
+        "budget": budget,
+        "reachable_total": reachable,
+        "positions_seeded": sum(1 for it in found_at if it == 0),
+        "positions_found": len(found_at),
+        "saturated_at": max(found_at) if saturated else None,
+        "iterations": max(found_at) if saturated else budget,
+        "env_steps": 2 * budget,
+        "wall_s": 0.5 + seed,
+        "peak_rss_mb": 100.0,
+        "versions": {"carrt": "test"},
+        "config_hash": f"{env}-{planner}-{seed}-{budget}",
+    }
+    record.update(extra)
+    records.write_json(run_dir / records.RUN_JSON, record)
+    return run_dir
+
+
+def saturating(sat: int, positions: int = 3) -> list[int]:
+    """Discoveries of a run that saturates at `sat`: seeded at 0, the others spread up to sat."""
+    return [0, *np.linspace(sat / (positions - 1), sat, positions - 1).astype(int).tolist()]
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "carrt.aggregate", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+@dataclass
+class Result:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def main(capsys, *args) -> Result:
+    """The command line in-process (the same `main` as `python -m carrt.aggregate`)."""
+    code = agg.main([str(a) for a in args])
+    out = capsys.readouterr()
+    return Result(code, out.out, out.err)
+
+
+def row(frame: pd.DataFrame, **where) -> pd.Series:
+    mask = np.ones(len(frame), bool)
+    for key, value in where.items():
+        mask &= frame[key] == value
+    assert mask.sum() == 1, (where, frame)
+    return frame[mask].iloc[0]
+
+
+def test_saturation_percentiles_and_table_values_by_hand(tmp_path):
+    sats = [100, 200, 400]
+    for seed, sat in enumerate(sats):
+        make_run(tmp_path, "dual_hallway", "weighted_rrt", seed, saturating(sat), budget=1000)
+    s = row(agg.aggregate([tmp_path]).summary, planner="weighted_rrt")
+    assert s["runs"] == 3 and s["instances"] == 3
+    assert s["sat_p50"] == 200
+    assert s["sat_p05"] == pytest.approx(np.percentile(sats, 5))  # 110
+    assert s["sat_p95"] == pytest.approx(np.percentile(sats, 95))  # 380
+    assert s["saturated"] == 3 and s["saturated_share"] == 1.0
+    assert s["found_at_budget_p50"] == 3 and s["reachable_total"] == 3
+    assert s["wall_s_p50"] == 1.5  # 0.5, 1.5, 2.5
+    assert s["env_steps_p50"] == 2000
+    assert s["seeded_p50"] == 1
+    assert math.isnan(s["sat_reduction_vs_weighted_rrt"])  # blank for weighted_rrt itself
+
+
+def test_unsaturated_runs_count_as_inf_in_percentiles(tmp_path):
+    # 3 saturated runs (100, 200, 300) and 2 that never saturate within the budget
+    for seed, sat in enumerate([100, 200, 300]):
+        make_run(tmp_path, "dual_hallway", "rrt", seed, saturating(sat))
+    for seed in (3, 4):
+        make_run(tmp_path, "dual_hallway", "rrt", seed, [0, 50], reachable=3)
+    s = row(agg.aggregate([tmp_path]).summary, planner="rrt")
+    assert s["saturated"] == 3 and s["saturated_share"] == pytest.approx(0.6)
+    # linear percentiles of [100, 200, 300, inf, inf]: p05 interpolates 100..200, p50 is the
+    # 3rd value exactly, p95 falls between the two unsaturated runs
+    assert s["sat_p05"] == pytest.approx(120)
+    assert s["sat_p50"] == 300
+    assert s["sat_p95"] == math.inf
+    assert s["found_at_budget_p50"] == 3
+
+
+def test_percentiles_match_numpy_on_finite_values():
+    rng = np.random.default_rng(1)
+    values = rng.integers(0, 20000, 37).astype(float)
+    qs = [0, 5, 12.5, 50, 95, 100]
+    assert agg.percentiles(values, qs) == pytest.approx(np.percentile(values, qs))
+    with_inf = np.append(values, [np.inf] * 5)
+    finite_part = agg.percentiles(with_inf, [5, 50])
+    big = np.where(np.isinf(with_inf), 1e12, with_inf)
+    assert finite_part == pytest.approx(np.percentile(big, [5, 50]))
+    assert agg.percentiles(with_inf, [99])[0] == math.inf
+    assert np.all(np.isinf(agg.percentiles([np.inf, np.inf])))
+
+
+def test_curve_at_grid_points_equals_the_hand_count(tmp_path):
+    make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 50, 100], budget=400)  # saturates at 100
+    make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 150, 200], budget=400)
+    make_run(tmp_path, "dual_hallway", "rrt", 2, [0, 250, 400], budget=400)
+    curves = agg.aggregate([tmp_path], grid=5).curves
+    assert list(curves.columns) == agg.CURVE_COLUMNS
+    assert curves["iteration"].tolist() == [0, 100, 200, 300, 400]
+    # positions found at t = discoveries with iteration <= t, per run
+    by_hand = {0: [1, 1, 1], 100: [3, 1, 1], 200: [3, 3, 1], 300: [3, 3, 2], 400: [3, 3, 3]}
+    for t, counts in by_hand.items():
+        c = row(curves, iteration=t)
+        p05, p50, p95 = np.percentile(counts, [5, 50, 95])
+        assert (c["p05"], c["p50"], c["p95"]) == pytest.approx((p05, p50, p95)), t
+        assert c["runs"] == 3 and c["reachable_total"] == 3
+        assert c["env"] == "dual_hallway" and c["env_id"] == "CARRT/DualHallway-v0"
+
+
+def test_saturated_runs_stay_flat_and_unsaturated_ones_end_at_their_budget(tmp_path):
+    # a saturated run that stopped at 100 (budget 400) and an unsaturated one with budget 200
+    make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 50, 100], budget=400)
+    make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 150], budget=200, reachable=3)
+    curves = agg.aggregate([tmp_path], grid=5).curves
+    assert row(curves, iteration=200)["runs"] == 2
+    assert row(curves, iteration=200)["p50"] == 2.5  # median of 3 and 2
+    late = row(curves, iteration=400)
+    assert late["runs"] == 1 and late["p50"] == 3  # only the saturated run is known there
+
+
+def test_grid_includes_every_budget(tmp_path):
+    make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10], budget=1000, reachable=5)
+    make_run(tmp_path, "dual_hallway", "weighted_rrt", 0, [0, 10], budget=700, reachable=5)
+    curves = agg.aggregate([tmp_path], grid=4).curves
+    grid = sorted(curves["iteration"].unique())
+    assert grid == [0, 333, 667, 700, 1000]
+    assert agg.make_grid([20000], 201).tolist() == list(range(0, 20001, 100))
+
+
+def test_reduction_against_weighted_rrt_by_hand(tmp_path):
+    for seed, sat in enumerate([1000, 2000, 3000]):
+        make_run(tmp_path, "dual_hallway", "weighted_rrt", seed, saturating(sat), budget=5000)
+    for seed, sat in enumerate([500, 1000, 1500]):
+        make_run(tmp_path, "dual_hallway", "ca_rrt", seed, saturating(sat), budget=5000)
+    make_run(tmp_path, "sideways", "ca_rrt", 0, saturating(100), budget=5000)  # no baseline
+    summary = agg.aggregate([tmp_path]).summary
+    assert row(summary, env="dual_hallway", planner="ca_rrt")[
+        "sat_reduction_vs_weighted_rrt"
+    ] == pytest.approx(1 - 1000 / 2000)
+    assert math.isnan(
+        row(summary, env="sideways", planner="ca_rrt")["sat_reduction_vs_weighted_rrt"]
+    )
+    # the paper's order: weighted_rrt before ca_rrt, dual_hallway before sideways
+    assert summary[["env", "planner"]].values.tolist() == [
+        ["dual_hallway", "weighted_rrt"],
+        ["dual_hallway", "ca_rrt"],
+        ["sideways", "ca_rrt"],
+    ]
+
+
+def test_bootstrap_ci_contains_the_true_difference_for_separated_data():
+    rng = np.random.default_rng(7)
+    fast = 1000 + rng.integers(-50, 50, 30)
+    slow = 5000 + rng.integers(-50, 50, 30)
+    out = agg.bootstrap_comparison(fast, slow)
+    assert out["diff_ci_low"] <= -4000 <= out["diff_ci_high"]
+    assert out["diff_ci_high"] - out["diff_ci_low"] < 200
+    assert out["prob_a_first"] == 1.0 and out["prob_ci_low"] == 1.0
+    assert out["reduction"] == pytest.approx(1 - np.median(fast) / np.median(slow))
+    assert out["reduction_ci_low"] <= 0.8 <= out["reduction_ci_high"]
+    assert agg.bootstrap_comparison(slow, fast)["prob_a_first"] == 0.0
+    # fixed seed: the same intervals every time
+    assert agg.bootstrap_comparison(fast, slow) == out
+    # ties count half
+    assert agg.probability_first(np.array([1.0, 2.0]), np.array([2.0])) == 0.75
+
+
+def test_comparisons_against_weighted_rrt_name_their_runs(tmp_path):
+    for seed in range(8):
+        make_run(tmp_path, "dual_hallway", "weighted_rrt", seed, saturating(4000 + seed), 9000)
+    for seed in range(6):
+        make_run(tmp_path, "dual_hallway", "ca_rrt", seed, saturating(1000 + seed), 9000)
+    make_run(tmp_path, "dual_hallway", "ca_rrt", 6, [0, 5], 9000, reachable=3)  # unsaturated
+    a = agg.aggregate([tmp_path])
+    c = row(a.comparisons, planner="ca_rrt", metric="saturation")
+    assert (c["runs"], c["baseline_runs"], c["not_reached"]) == (7, 8, 1)
+    assert c["censored_at"] == 9001 and c["median_censored"] == "none"
+    assert c["p50"] == 1003 and c["baseline_p50"] == 4003.5
+    assert c["diff_ci_low"] <= c["p50_diff"] == -3000.5 <= c["diff_ci_high"]
+    # 6 of ca_rrt's 7 runs beat every weighted_rrt run; the unsaturated one beats none
+    assert c["prob_first"] == pytest.approx(6 / 7)
+    assert "weighted_rrt" not in a.comparisons["planner"].tolist()
+
+
+def test_cascading_lock_door_first_locked_door_milestone(tmp_path):
+    # reaches its 37th position at iteration 900 (room 1 holds 36), never saturates (74)
+    found = [0] + list(range(1, 36)) + [900, 950]
+    make_run(tmp_path, "cascading_lock_door", "weighted_rrt", 0, found, 2000, reachable=74)
+    make_run(tmp_path, "cascading_lock_door", "weighted_rrt", 1, found[:36], 2000, reachable=74)
+    s = row(agg.aggregate([tmp_path]).summary, planner="weighted_rrt")
+    assert s["milestone"] == "first locked door" and s["milestone_position"] == 37
+    assert s["reached"] == 1 and s["reached_share"] == 0.5
+    # every percentile above the 0th interpolates towards the run that never got there
+    assert s["milestone_p05"] == s["milestone_p50"] == math.inf
+    assert agg.percentiles([900, math.inf], [0])[0] == 900
+    assert s["saturated"] == 0
+
+
+def test_incomplete_run_dir_is_skipped_and_named(tmp_path, capsys):
+    make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10, 20])
+    killed = tmp_path / "dual_hallway" / "rrt" / "seed=1"
+    records.write_discoveries(killed / records.DISCOVERIES, [(0, 1, 1)])
+    hydra_only = tmp_path / "dual_hallway" / "rrt" / "seed=2"
+    (hydra_only / ".hydra").mkdir(parents=True)
+    with pytest.warns(agg.IncompleteRunWarning, match="seed=1") as caught:
+        a = agg.aggregate([tmp_path])
+    assert "seed=2" in str(caught[0].message)
+    assert len(a.runs) == 1 and a.skipped == [killed.resolve(), hydra_only.resolve()]
+    result = main(capsys, tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert str(killed.resolve()) in result.stderr and "Traceback" not in result.stderr
+
+
+def test_future_or_foreign_schema_is_one_clear_error(tmp_path, capsys):
+    make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10, 20])
+    future = make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 10, 20], schema="carrt.run/99")
+    with pytest.raises(records.RecordError, match="newer"):
+        agg.aggregate([tmp_path])
+    result = cli(tmp_path, "--out", tmp_path / "out")
+    assert result.returncode == 2
+    assert str(future / records.RUN_JSON) in result.stderr and "newer" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "out").exists()
+
+    foreign = tmp_path / "foreign"
+    make_run(foreign, "dual_hallway", "rrt", 0, [0, 10, 20], schema="someone.else/1")
+    result = main(capsys, foreign)
+    assert result.returncode == 2 and "not a carrt run record" in result.stderr
+
+
+def test_no_runs_is_an_error_and_writes_nothing(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(agg.AggregateError, match=str(empty)):
+        agg.aggregate([empty])
+    result = main(capsys, empty)
+    assert result.returncode == 2 and str(empty) in result.stderr
+    assert "Traceback" not in result.stderr and list(empty.iterdir()) == []
+    missing = main(capsys, tmp_path / "nowhere")
+    assert missing.returncode == 2 and "nowhere" in missing.stderr
+    assert main(capsys, empty, "--grid", "1").returncode == 2
+
+
+def test_writes_the_files_atomically_without_touching_the_runs(tmp_path, capsys):
+    sweep = tmp_path / "sweep"
+    for seed, sat in enumerate([300, 600, 900]):
+        make_run(sweep, "dual_hallway", "weighted_rrt", seed, saturating(sat))
+        make_run(sweep, "dual_hallway", "ca_rrt", seed, saturating(sat // 4))
+    make_run(sweep, "dual_hallway", "rrt", 0, [0, 5], reachable=3)
+    before = {p: p.read_bytes() for p in sweep.rglob("*") if p.is_file()}
+    result = main(capsys, sweep)  # no --out: next to the inputs, in the first DIR
+    assert result.returncode == 0, result.stderr
+    for name in agg.OUTPUTS:
+        assert (sweep / name).stat().st_size > 0
+    assert {p: p.read_bytes() for p in before} == before
+    assert not [p for p in sweep.rglob("*.tmp")]
+    md = (sweep / agg.SUMMARY_MD).read_text()
+    for text in ("5th pct", "95th pct", "median", "3 (3)", ">1000", "75%", "ca_rrt** (3 runs)"):
+        assert text in md, text
+    assert "P(ca_rrt saturates first) = 1.00" in md
+    summary = pd.read_csv(sweep / agg.SUMMARY_CSV)
+    assert row(summary, planner="rrt")["sat_p50"] == math.inf
+    assert row(summary, planner="ca_rrt")["sat_reduction_vs_weighted_rrt"] == pytest.approx(
+        1 - 150 / 600
+    )
+    curves = pd.read_parquet(sweep / agg.CURVES)
+    assert list(curves.columns) == agg.CURVE_COLUMNS
+    # again into --out, from two dirs: the second run of the same output replaces it whole
+    out = tmp_path / "out"
+    result = main(
+        capsys, sweep / "dual_hallway" / "ca_rrt", sweep / "dual_hallway" / "rrt", "--out", out
+    )
+    assert result.returncode == 0, result.stderr
+    assert len(pd.read_csv(out / agg.SUMMARY_CSV)) == 2
+
+
+def test_the_same_run_twice_counts_once(tmp_path):
+    make_run(tmp_path / "a", "dual_hallway", "rrt", 0, [0, 10, 20])
+    make_run(tmp_path / "b", "dual_hallway", "rrt", 0, [0, 10, 20])
+    with pytest.warns(UserWarning, match="counted once"):
+        a = agg.aggregate([tmp_path / "a", tmp_path / "b"])
+    assert len(a.runs) == 1
+    # overlapping dirs find each run dir once
+    assert len(agg.aggregate([tmp_path / "a", tmp_path / "a" / "dual_hallway"]).runs) == 1
+
+
+def test_inconsistent_discoveries_are_a_clear_error(tmp_path):
+    run_dir = make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10, 20])
+    records.write_discoveries(run_dir / records.DISCOVERIES, [(0, 0, 0)])
+    with pytest.raises(records.RecordError, match="positions_found=3"):
+        agg.aggregate([tmp_path])
+    (run_dir / records.DISCOVERIES).unlink()
+    with pytest.raises(records.RecordError, match="missing"):
+        agg.aggregate([tmp_path])

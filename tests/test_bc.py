@@ -1,0 +1,250 @@
+"""Behaviour cloning, smoothing and CA-RRT."""
+
+from __future__ import annotations
+
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from carrt.bc import PaperCNN, ensure_checkpoint, load_model, load_policy
+from carrt.bc.checkpoint import CheckpointError, checkpoint_name
+from carrt.bc.dataset import mirror, replay_views
+from carrt.bc.train import train
+from carrt.demos import Demonstration
+from carrt.planners import FixedPrior, LaplaceSmoothing, NoSmoothing, Problem, ca_rrt
+from carrt.reach import reachable_positions
+from carrt.sim import Simulator
+
+DUAL = "CARRT/DualHallway-v0"
+HAND = [0.15, 0.15, 0.40, 0.10, 0.05, 0.15, 0.0]
+BC = {
+    "name": "cnn",
+    "model": {"_target_": "carrt.bc.PaperCNN", "channels": [8, 16], "hidden": 16, "dropout": 0.1},
+    "epochs": 40,
+    "batch_size": 32,
+    "lr": 1e-3,
+    "weight_decay": 0.0,
+    "mirror": False,
+    "seed": 0,
+}
+
+
+def shortest_walk(env_id: str, instance: int, target_row: str = "last") -> Demonstration:
+    """A demonstration built here: the shortest action sequence to the farthest row."""
+    sim = Simulator.make(env_id, instance)
+    root = sim.snapshot()
+    cells = reachable_positions(sim.env)
+    goal = max(cells, key=lambda p: p[1]) if target_row == "last" else min(cells)
+    parent = {root: None}
+    queue = deque([root])
+    while queue:
+        state = queue.popleft()
+        if (state[0], state[1]) == goal:
+            break
+        for action in range(6):
+            sim.restore(state)
+            sim.step(action)
+            child = sim.snapshot()
+            if child not in parent:
+                parent[child] = (state, action)
+                queue.append(child)
+    actions = []
+    while parent[state] is not None:
+        state, action = parent[state]
+        actions.append(action)
+    return Demonstration(env_id, instance, tuple(reversed(actions)), "scripted", {}, "walk")
+
+
+@pytest.fixture(scope="module")
+def demo() -> Demonstration:
+    return shortest_walk(DUAL, 1_000_000)
+
+
+@pytest.fixture(scope="module")
+def models(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("models")
+
+
+@pytest.fixture(scope="module")
+def policy(demo, models):
+    return load_policy(demo, BC, models)
+
+
+# -- the network ----------------------------------------------------------------------------------
+
+
+def test_network_shapes_and_parameter_count():
+    net = PaperCNN(channels=(8, 16), hidden=16, dropout=0.1)
+    out = net(torch.zeros((5, 56, 56, 3), dtype=torch.uint8))
+    assert out.shape == (5, 7)
+    linears = [m for m in net.modules() if isinstance(m, torch.nn.Linear)]
+    # two fully connected layers of 16, then 7 outputs (the paper, Sec. IV-B)
+    assert [m.out_features for m in linears] == [16, 16, 7]
+    assert [m.p for m in net.modules() if isinstance(m, torch.nn.Dropout)] == [0.1]
+    convs = [m for m in net.modules() if isinstance(m, torch.nn.Conv2d)]
+    assert len(convs) == 6  # (conv + residual block of two convs), repeated
+    # 224 + 2*584 + 1168 + 2*2320 + (3136*16+16) + (16*16+16) + (16*7+7): conv, res, conv, res, fc
+    assert sum(p.numel() for p in net.parameters()) == 57_783
+
+
+def test_replay_views_pairs_each_action_with_the_view_before_it(demo):
+    views, actions = replay_views(demo)
+    assert views.shape == (len(demo.actions), 56, 56, 3) and views.dtype == np.uint8
+    assert list(actions) == list(demo.actions)
+    sim = Simulator.make(demo.env_id, demo.instance)
+    sim.step(demo.actions[0])
+    assert np.array_equal(views[1], sim.first_person_view())
+
+
+def test_mirror_flips_views_and_swaps_turns():
+    views = np.arange(2 * 56 * 56 * 3, dtype=np.uint8).reshape(2, 56, 56, 3)
+    flipped, actions = mirror(views, np.array([0, 1]))
+    assert list(actions) == [1, 0]
+    assert np.array_equal(flipped[:, :, ::-1], views)
+
+
+# -- training -------------------------------------------------------------------------------------
+
+
+def test_training_reduces_the_loss_and_fits_the_demonstration(demo):
+    payload = train(demo, BC)
+    losses = payload["epoch_losses"]
+    assert losses[-1] < 0.5 * losses[0]
+    assert payload["train_accuracy"] >= 0.85
+    assert payload["demo"]["instance"] == demo.instance and payload["torch"] == torch.__version__
+
+
+def test_training_is_deterministic(demo):
+    a, b = train(demo, BC), train(demo, BC)
+    assert a["epoch_losses"] == b["epoch_losses"]
+
+
+def test_checkpoint_is_named_by_demo_and_recipe(demo, models, policy):
+    path = models / checkpoint_name(demo, BC)
+    assert path.exists() and Path(policy.meta["path"]) == path
+    assert checkpoint_name(demo, {**BC, "epochs": 41}) != path.name
+    other = Demonstration(demo.env_id, demo.instance, demo.actions[:-1], "scripted", {}, "x")
+    assert checkpoint_name(other, BC) != path.name
+    # an existing checkpoint is reused, not retrained
+    mtime = path.stat().st_mtime_ns
+    assert ensure_checkpoint(demo, BC, models) == path and path.stat().st_mtime_ns == mtime
+
+
+def test_truncated_checkpoint_fails_naming_the_file_and_is_kept(demo, models, policy, tmp_path):
+    good = models / checkpoint_name(demo, BC)
+    bad = tmp_path / good.name
+    bad.write_bytes(good.read_bytes()[:500])
+    before = bad.read_bytes()
+    with pytest.raises(CheckpointError, match=str(bad)) as err:
+        load_policy(demo, BC, tmp_path)
+    assert "python -m carrt.train" in str(err.value)
+    assert bad.read_bytes() == before
+
+
+def test_foreign_checkpoint_fails_naming_the_file(demo, models, policy, tmp_path):
+    path = tmp_path / checkpoint_name(demo, BC)
+    torch.save({"weights": [1, 2, 3]}, path)
+    with pytest.raises(CheckpointError, match="not a carrt policy checkpoint"):
+        load_policy(demo, BC, tmp_path)
+    # a checkpoint of another demonstration, under this one's name
+    other = shortest_walk(DUAL, 1_000_001)
+    path.write_bytes((models / checkpoint_name(demo, BC)).read_bytes())
+    with pytest.raises(ValueError, match="trained on demonstration"):
+        load_model(path, other)
+
+
+# -- cached inference -----------------------------------------------------------------------------
+
+
+def test_cached_and_uncached_probabilities_are_identical(policy):
+    sim = Simulator.make(DUAL, 3)
+    problem = Problem(sim, DUAL, 3, reachable_positions(sim.env))
+    planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-5, 0.5), HAND, 2, 30)
+    planner.explore(problem, np.random.default_rng(0), 300)
+    prior = planner.prior
+    assert prior.hits + prior.shared_hits > 0
+    rng = np.random.default_rng(1)
+    # every cached answer equals a fresh, uncached forward pass of its view
+    checked = 0
+    walk = [sim.snapshot()]
+    for action in rng.integers(0, 6, size=120):
+        sim.step(int(action))
+        walk.append(sim.snapshot())
+    for state in walk:
+        sim.restore(state)
+        cached = prior.raw(state)
+        fresh = policy.probabilities(sim.first_person_view()[None])[0]
+        assert np.allclose(np.diff([0.0, *cached]), fresh, atol=1e-12)
+        checked += 1
+    assert checked == len(walk)
+
+
+# -- smoothing ------------------------------------------------------------------------------------
+
+
+def test_laplace_arithmetic_and_the_switch_at_the_cutoff():
+    s = LaplaceSmoothing(alpha0=0.1, rate=1e-5, cutoff=0.5)
+    probs = [0.7, 0.1, 0.1, 0.05, 0.05, 0.0, 0.0]
+    cum = list(np.cumsum(probs))
+    out = s.smooth(cum, 10_000)  # alpha = 0.2
+    expected = [(p + 0.2) / (1 + 0.2 * 7) for p in probs]
+    assert np.allclose(np.diff([0.0, *out]), expected)
+    assert out[-1] == pytest.approx(1.0)
+    assert s.switch_at() == pytest.approx(40_000)
+    assert s.smooth(cum, 39_999) is not None and s.smooth(cum, 40_000) is None
+    assert LaplaceSmoothing(0.1, 1e-3, 0.5).switch_at() == pytest.approx(400)
+    assert NoSmoothing().smooth(cum, 10**9) == cum
+
+
+def test_prior_switches_to_hand_weights_at_the_cutoff(policy):
+    sim = Simulator.make(DUAL, 0)
+    planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-3, 0.5), HAND, 0, 0)
+    prior = planner.prior
+    prior.start(Problem(sim, DUAL, 0))
+    state = sim.snapshot()
+    assert prior.cumulative(None, state, 399) != FixedPrior(HAND)._cum
+    assert prior.cumulative(None, state, 400) == FixedPrior(HAND)._cum
+
+
+# -- CA-RRT ---------------------------------------------------------------------------------------
+
+
+def run_ca(policy, env_id, instance, seed, budget=1500):
+    sim = Simulator.make(env_id, instance)
+    problem = Problem(sim, env_id, instance, reachable_positions(sim.env))
+    planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-5, 0.5), HAND, 3, 60)
+    return problem, planner.explore(problem, np.random.default_rng(seed), budget)
+
+
+def test_ca_rrt_is_deterministic_for_a_seed(policy):
+    _, a = run_ca(policy, DUAL, 2, 7)
+    _, b = run_ca(policy, DUAL, 2, 7)
+    _, c = run_ca(policy, DUAL, 2, 8)
+    assert a.discoveries == b.discoveries and a.env_steps == b.env_steps
+    assert a.discoveries != c.discoveries
+
+
+def test_ca_rrt_seeds_with_rollouts_counted_in_env_steps(policy):
+    problem, result = run_ca(policy, DUAL, 4, 0)
+    seeded = [row for row in result.discoveries if row[0] == 0]
+    assert result.positions_seeded == len(seeded) == result.extras["rollout_positions"] > 1
+    # rollout steps are env steps, not iterations (the paper's convention)
+    assert result.env_steps == result.iterations + 3 * 60
+    assert result.extras["bc_view_cache_misses"] > 0
+
+
+@pytest.mark.parametrize(
+    "env_id",
+    [
+        "CARRT/SidewaysDualHallway-v0",
+        "CARRT/DualHallwayDistractors-v0",
+        "CARRT/DualHallwayObstacles-v0",
+    ],
+)
+def test_ca_rrt_runs_on_maps_the_demonstration_never_saw(policy, env_id):
+    problem, result = run_ca(policy, env_id, 5, 0)
+    found = {(x, y) for _, x, y in result.discoveries}
+    assert found <= problem.reachable and len(found) > 20
