@@ -23,6 +23,7 @@ tried. Both only change the order and the stopping point, never the answer.
 
 from __future__ import annotations
 
+import copy
 import heapq
 from collections import deque
 
@@ -72,16 +73,14 @@ def instance_key(env: gym.Env) -> tuple:
 def reachable_positions(env: gym.Env) -> frozenset[Position]:
     """Every position the agent can reach from the env's current state (cached per instance).
 
-    The env is left in the state it was in.
+    The env is not touched: the search runs on a copy.
     """
     key = instance_key(env)
     if key not in _CACHE:
-        sim = Simulator(env)
-        start = sim.snapshot()
-        try:
-            _CACHE[key] = frozenset(_QuotientSearch(sim).run())
-        finally:
-            sim.restore(start)
+        # A copy: restoring moves objects between cells, and a Simulator already built on the env
+        # holds references to them (~1 ms, once per instance).
+        sim = Simulator(copy.deepcopy(unwrap_minigrid(env)))
+        _CACHE[key] = frozenset(_QuotientSearch(sim).run())
     return _CACHE[key]
 
 
@@ -153,6 +152,19 @@ class _QuotientSearch:
                     frontier.append(j)
         return len(seen)
 
+    def _moves(self, obj, carrying: bool) -> list[int]:
+        """The world-changing actions worth trying on the cell in front (reduction 3)."""
+        if obj is None:
+            return [DROP] if carrying else []
+        moves = []
+        if obj.can_pickup() and not carrying:
+            moves.append(PICKUP)
+        # toggles that can change the world: not those of an unlocked door (open/closed is
+        # dropped from the state); a box can be both picked up and opened
+        if id(obj) in self.sim._slot and not (isinstance(obj, Door) and not obj.is_locked):
+            moves.append(TOGGLE)
+        return moves
+
     def run(self) -> set[Position]:
         sim, width = self.sim, self.width
         x0, y0, _, objs0 = sim.snapshot()
@@ -181,24 +193,14 @@ class _QuotientSearch:
             for p in walkable:
                 px, py = p % width, p // width
                 for d, n in self.neighbours[p]:
-                    obj = self.cells[n]
-                    if obj is None:
-                        if not carrying:
-                            continue
-                        action = DROP
-                    elif obj.can_pickup() and not carrying:
-                        action = PICKUP
-                    elif id(obj) in sim._slot and not (isinstance(obj, Door) and not obj.is_locked):
-                        action = TOGGLE  # reduction 3: only toggles that can change the world
-                    else:
-                        continue
-                    sim.restore((px, py, d, objs))
-                    sim.step(action)
-                    new = self._normalize(sim.snapshot()[3])
-                    if new != objs and (p, new) not in pushed:
-                        pushed.add((p, new))
-                        order += 1
-                        heapq.heappush(heap, (self._locks(), order, p, new))
+                    for action in self._moves(self.cells[n], carrying):
+                        sim.restore((px, py, d, objs))
+                        sim.step(action)
+                        new = self._normalize(sim.snapshot()[3])
+                        if new != objs and (p, new) not in pushed:
+                            pushed.add((p, new))
+                            order += 1
+                            heapq.heappush(heap, (self._locks(), order, p, new))
         return {(i % width, i // width) for i in found}
 
 

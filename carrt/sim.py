@@ -14,7 +14,9 @@ it lies and its encoded state: ``location << 8 | state`` with location 0 = not i
 box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on that cell, and
 state = the third field of minigrid's ``encode()``. Identical movable objects (same type, colour
 and contents) are interchangeable, so their codes are kept sorted: equal game states give equal
-snapshots.
+snapshots. (Boxes that hide something and the objects they hide keep their own slots: two
+look-alike boxes swapped then give two snapshots of one game state, which costs a few duplicate
+tree nodes, never a wrong one.)
 
 What is not modelled: transitions that an env adds by overriding ``step`` (moving obstacles, say)
 and episode ends that such an override adds (a mission's success). Stepping onto goal or lava
@@ -135,8 +137,11 @@ class Simulator:
         self._slot = {id(o): i for i, o in enumerate(objs)}
         self._codes = [loc << 8 | _state_code(o) for o, loc in zip(objs, locs, strict=True)]
         groups: dict[Any, list[int]] = {}
+        hidden = {id(o.contains) for o in objs if o.contains is not None}
         for i, o in enumerate(objs):
-            if o.can_pickup():
+            # A box and what it hides are bound to each other by reference, so neither is
+            # interchangeable with a look-alike: they keep their own slots.
+            if o.can_pickup() and o.contains is None and id(o) not in hidden:
                 groups.setdefault(_signature(o), []).append(i)
         # slot -> the group of interchangeable slots it belongs to (only groups of two or more)
         self._group = {i: g for g in groups.values() if len(g) > 1 for i in g}

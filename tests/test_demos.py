@@ -356,6 +356,13 @@ def test_record_saves_what_was_played(tmp_path, monkeypatch):
     assert record.main(argv) == 1  # never overwrites
 
 
+def test_record_composes_every_env_of_conf():
+    for env in ("dual_hallway", "cascading_lock_door", "sideways", "minigrid"):
+        cfg = record.compose_config([f"env={env}", "instance=1000002"])
+        assert cfg.env.name == env and cfg.instance == 1000002 and cfg.out is None
+    assert record.main(["instance=-1"]) == record.EXIT_USAGE
+
+
 def test_record_without_a_display_says_so():
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env.pop("SDL_VIDEODRIVER", None)

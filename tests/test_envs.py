@@ -640,11 +640,6 @@ def test_bad_parameters_name_themselves(factory, names):
         assert name in str(info.value)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="carrt bug: parameters that leave no free cell for an object pass validation, and "
-    "reset then loops forever in minigrid's place_obj (max_tries=inf)",
-)
 @pytest.mark.parametrize(
     "factory, name",
     [

@@ -21,11 +21,6 @@ def stock(env_id):
     return lambda: gym.make(env_id).unwrapped
 
 
-BOX_BUG = (
-    "carrt bug (reach.py, _QuotientSearch.run): a Box can be picked up, so with empty hands the "
-    "quotient only tries PICKUP on it, never TOGGLE; a box is opened only while carrying something"
-)
-
 # (name, env factory, seeds, brute-force state limit)
 CASES = [
     ("DualHallway-short", lambda: DualHallwayEnv(hallway_length=3), range(4), None),
@@ -62,7 +57,6 @@ CASES = [
         stock("MiniGrid-ObstructedMaze-1Dlh-v0"),
         range(1),
         500_000,
-        marks=pytest.mark.xfail(strict=True, reason=BOX_BUG),
         id="ObstructedMaze-1Dlh",
     ),
 ]
@@ -91,7 +85,6 @@ def test_quotient_equals_bruteforce_three_rooms(seed):
     assert reachable_positions(env) == reachable_positions_bruteforce(env)
 
 
-@pytest.mark.xfail(strict=True, reason=BOX_BUG)
 def test_quotient_handles_boxes_and_lava():
     # a key hidden in a box opens the door; lava ends the game where it is stepped on
     def build(env, grid):
@@ -230,12 +223,6 @@ def test_reach_counts_what_the_agent_carries():
     assert len(with_key) == 6 + 1 + 9  # left room, door, right room
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="carrt bug: reachable_positions restores the start state with its own Simulator, "
-    "which may swap interchangeable objects; a Simulator built on the env before then "
-    "tracks the wrong objects",
-)
 def test_existing_simulator_survives_reach():
     def build(env, grid):
         grid.set(1, 1, Key("red"))

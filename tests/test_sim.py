@@ -311,11 +311,6 @@ def two_identical_boxes(env, grid):
     env.agent_pos, env.agent_dir = (2, 2), 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="carrt bug: Simulator canonicalization swaps identical keys without regard to which "
-    "box hides which, so after a restore a box can hide the key the agent carries",
-)
 def test_identical_boxes_with_identical_contents():
     # Whether the bug shows depends on id() order (the canonical sort's tie-break), so try many
     # fresh envs; each shows it with probability ~0.4.

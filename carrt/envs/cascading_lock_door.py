@@ -51,7 +51,8 @@ class CascadingLockDoorEnv(ExplorationEnv):
 
     def __init__(self, num_rooms: int = 2, room_size: int = 6, **kwargs):
         self.num_rooms = check_range("num_rooms", num_rooms, 1, len(COLOR_NAMES))
-        self.room_size = check_range("room_size", room_size, 1)
+        # the agent and the room's key need two cells
+        self.room_size = check_range("room_size", room_size, 2)
         super().__init__(width=room_size + 2, height=(room_size + 1) * num_rooms + 1, **kwargs)
 
     def _gen_grid(self, width: int, height: int) -> None:

@@ -90,6 +90,13 @@ class DualHallwayEnv(ExplorationEnv):
                 f"n_distractors={n_distractors} is out of range: valid values are in "
                 f"[0, hallway_length={hallway_length}] (one per hallway row)"
             )
+        hall_cells = width - 2 - (2 if width % 2 == 0 else 1)
+        free = 2 * room_depth * (width - 2) + hallway_length * hall_cells
+        if n_obstacles > free - 1:
+            raise ValueError(
+                f"n_obstacles={n_obstacles} is out of range: valid values are in [0, {free - 1}] "
+                f"(the map has {free} free cells, one of them the agent's)"
+            )
         self.n_distractors = n_distractors
         self.n_obstacles = n_obstacles
         self.length = 2 * room_depth + hallway_length + 4
