@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup run test test-slow lint format bench clean
+.PHONY: setup run test test-slow lint format bench figures clean
 
 setup: $(STAMP)
 
@@ -36,6 +36,27 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m carrt.bench $(ARGS)
+
+# The paper's experiments (experiments/figure/*.yaml), resumable: a run whose complete run dir
+# exists is not run again. `make figures SCALE=smoke` runs a small version in a few minutes.
+SCALE ?= full
+FIGURES := dual_hallway sideways distractors distractors_obstacles cascading_lock_door
+SEEDS_full := range(100)
+BUDGET_full := 20000
+SEEDS_smoke := range(4)
+BUDGET_smoke := 2000
+JOBS ?= -1
+EXPERIMENTS := outputs/experiments/$(SCALE)
+
+figures: $(STAMP)
+	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
+	for f in $(FIGURES); do \
+	  $(PY) -m carrt.run -m +figure=$$f "seed=$(SEEDS_$(SCALE))" budget=$(BUDGET_$(SCALE)) \
+	    scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS) || exit 1; \
+	done
+	$(PY) -m carrt.aggregate $(EXPERIMENTS) --out $(EXPERIMENTS)
+	$(PY) -m carrt.figures $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SCALE))
+	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS))
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

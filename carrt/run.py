@@ -126,8 +126,32 @@ def explore(
     return problem, result, time.perf_counter() - start
 
 
+def existing_record(cfg: DictConfig, run_dir: Path) -> dict[str, Any] | None:
+    """The record of this very run if `run_dir` already holds it complete (resume), else None.
+
+    A complete run dir of another config is never overwritten: that is an error.
+    """
+    if not (run_dir / records.RUN_JSON).exists():
+        return None
+    record = records.read_record(run_dir)
+    if record["config_hash"] != config_hash(cfg):
+        raise ValueError(
+            f"{run_dir} already holds a complete run of another config (config_hash "
+            f"{record['config_hash']}, this one {config_hash(cfg)}); it is left as it is: "
+            "choose another hydra.run.dir / hydra.sweep.dir"
+        )
+    return record
+
+
 def run(cfg: DictConfig, run_dir: Path, show_progress: bool = False) -> dict[str, Any]:
-    """One exploration run, recorded in `run_dir`; returns the record."""
+    """One exploration run, recorded in `run_dir`; returns the record.
+
+    A run whose complete record is already in `run_dir` is not run again (so re-issuing an
+    interrupted sweep continues where it stopped); its record is returned with `resumed`.
+    """
+    done = existing_record(cfg, run_dir)
+    if done is not None:
+        return {**done, "resumed": True}
     problem, result, wall = explore(cfg, show_progress)
     planner_name = cfg.planner.name
     record = {
@@ -176,6 +200,8 @@ def _start_view(problem: Problem):
 
 
 def summary_line(record: dict[str, Any], run_dir: Path) -> str:
+    if record.get("resumed"):
+        return f"complete already, not run again: {run_dir / records.RUN_JSON}"
     sat = record["saturated_at"]
     saturated = f"saturated at iteration {sat}" if sat is not None else "not saturated"
     return (

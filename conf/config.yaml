@@ -2,13 +2,13 @@
 #   python -m carrt.run planner=rrt env=sideways seed=3
 #   python -m carrt.run -m planner=rrt,weighted_rrt env=sideways seed='range(100)'
 defaults:
+  - _self_
   - demo: dual_hallway
   - env: dual_hallway
   - planner: ca_rrt
   - bc: cnn
   - smoothing: laplace
   - override hydra/launcher: joblib
-  - _self_
 
 # Picks the map instance (unless `instance` is set) and, through an independent random stream,
 # the planner's randomness.
@@ -36,7 +36,15 @@ models_dir: outputs/models
 # Progress bar in a single run; multirun jobs print their summary line only.
 progress: true
 
+# The experiment a run belongs to (experiments/figure/*.yaml set it) and its scale
+# (`make figures SCALE=smoke`); they name the experiment's output dir.
+figure: null
+scale: full
+
 hydra:
+  # experiments/figure/<name>.yaml, selected with +figure=<name>
+  searchpath:
+    - file://experiments
   run:
     dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${planner.name}_s${seed}
   sweep:

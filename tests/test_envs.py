@@ -651,7 +651,8 @@ def test_bad_parameters_name_themselves(factory, names):
     ids=["cld-room_size-1", "dual-hallway-too-many-obstacles"],
 )
 def test_unplaceable_objects_are_rejected(factory, name, monkeypatch):
-    # bound minigrid's rejection sampling so that today's code fails here instead of hanging
+    # regression (these used to hang in reset): bound minigrid's rejection sampling so that a
+    # missing check fails here instead of looping forever
     place_obj = MiniGridEnv.place_obj
 
     def bounded(self, obj, top=None, size=None, reject_fn=None, max_tries=math.inf):

@@ -223,16 +223,44 @@ def test_reach_counts_what_the_agent_carries():
     assert len(with_key) == 6 + 1 + 9  # left room, door, right room
 
 
-def test_existing_simulator_survives_reach():
-    def build(env, grid):
-        grid.set(1, 1, Key("red"))
-        grid.set(2, 1, Key("red"))
-        env.agent_pos, env.agent_dir = (3, 2), 3
+def three_red_keys(env, grid):
+    for x, y in ((1, 1), (3, 3), (4, 4)):
+        grid.set(x, y, Key("red"))
+    env.agent_pos, env.agent_dir = (3, 2), 3
 
+
+def two_red_keys(env, grid):
+    for x, y in ((1, 1), (2, 1)):
+        grid.set(x, y, Key("red"))
+    env.agent_pos, env.agent_dir = (3, 2), 3
+
+
+BRUTEFORCE_SWAP_BUG = (
+    "carrt bug: reachable_positions_bruteforce restores the start through its own Simulator, "
+    "which can swap look-alike objects between cells; a Simulator built on the env before then "
+    "tracks the wrong objects"
+)
+
+
+@pytest.mark.parametrize(
+    "build, fn",
+    [
+        (two_red_keys, reachable_positions),
+        (three_red_keys, reachable_positions),
+        pytest.param(
+            three_red_keys,
+            reachable_positions_bruteforce,
+            marks=pytest.mark.xfail(strict=True, reason=BRUTEFORCE_SWAP_BUG),
+        ),
+    ],
+)
+def test_existing_simulator_survives_reach(build, fn):
+    # carrt.run builds the planner's Simulator, then asks for the ground truth on the same env;
+    # with look-alike keys the search must not leave that Simulator tracking the wrong objects
     env = TinyEnv(build, 6, 6)
     env.reset(seed=0)
-    planner_sim = Simulator(env)  # e.g. a planner's, built before the ground truth is asked for
-    reachable_positions(env)
+    planner_sim = Simulator(env)
+    fn(env)
     ref = TinyEnv(build, 6, 6)
     ref.reset(seed=0)
     ref_sim = Simulator(ref)

@@ -312,8 +312,9 @@ def two_identical_boxes(env, grid):
 
 
 def test_identical_boxes_with_identical_contents():
-    # Whether the bug shows depends on id() order (the canonical sort's tie-break), so try many
-    # fresh envs; each shows it with probability ~0.4.
+    # Regression: canonicalization once swapped the keys' roles regardless of which box hid
+    # which, so a box could "hide" the carried key. It showed or not by id() order (the sort's
+    # tie-break), in ~40% of fresh envs, hence the many tries.
     for _ in range(20):
         env = TinyEnv(two_identical_boxes)
         env.reset(seed=0)

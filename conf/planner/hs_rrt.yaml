@@ -1,11 +1,16 @@
+# @package _global_
 # HS-RRT (Chang et al. 2019): weighted RRT whose tree is seeded with every state of the
-# demonstration, replayed on the instance it was recorded on. It runs only there:
-#   python -m carrt.run planner=hs_rrt instance='${demo.instance}'
-_target_: carrt.planners.RRT
-name: hs_rrt
-prior:
-  _target_: carrt.planners.FixedPrior
-  weights: ${hand_weights}
-seeder:
-  _target_: carrt.planners.DemonstrationSeeder
-  demo: ${demo}
+# demonstration, replayed on the instance it was recorded on. It runs only there, so choosing
+# it sets `instance` to the demonstration's: a sweep over seeds then varies only its random
+# stream (the paper, Sec. V: "HS-RRT was evaluated solely on the one instantiation"). An
+# explicit instance=N on the command line wins, and HS-RRT then refuses any other map.
+instance: ${demo.instance}
+planner:
+  _target_: carrt.planners.RRT
+  name: hs_rrt
+  prior:
+    _target_: carrt.planners.FixedPrior
+    weights: ${hand_weights}
+  seeder:
+    _target_: carrt.planners.DemonstrationSeeder
+    demo: ${demo}
