@@ -148,8 +148,8 @@ def build(agg_dir: Path, figures_dir: Path, out: Path, command: str) -> str:
         "",
         "## Every planner",
         "",
-        "| env | planner | runs | saturated | saturation: median | 5th | 95th | positions at budget "
-        "(median) | seeded (median) | env steps (median) |",
+        "| env | planner | runs | saturated | saturation: median | 5th | 95th "
+        "| positions at budget (median) | seeded (median) | env steps (median) |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for _, r in summary.sort_values(["env", "planner"]).iterrows():
