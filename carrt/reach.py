@@ -212,7 +212,8 @@ def reachable_positions_bruteforce(
     The reference that `reachable_positions` is tested against; exponential in the number of
     doors, so meant for small instances. Raises RuntimeError past `max_states` states.
     """
-    sim = Simulator(env)
+    # a copy, as in reachable_positions: the env and any Simulator on it stay untouched
+    sim = Simulator(copy.deepcopy(unwrap_minigrid(env)))
     start = sim.snapshot()
     try:
         seen: set[State] = {start}

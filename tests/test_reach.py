@@ -235,23 +235,12 @@ def two_red_keys(env, grid):
     env.agent_pos, env.agent_dir = (3, 2), 3
 
 
-BRUTEFORCE_SWAP_BUG = (
-    "carrt bug: reachable_positions_bruteforce restores the start through its own Simulator, "
-    "which can swap look-alike objects between cells; a Simulator built on the env before then "
-    "tracks the wrong objects"
-)
-
-
 @pytest.mark.parametrize(
     "build, fn",
     [
         (two_red_keys, reachable_positions),
         (three_red_keys, reachable_positions),
-        pytest.param(
-            three_red_keys,
-            reachable_positions_bruteforce,
-            marks=pytest.mark.xfail(strict=True, reason=BRUTEFORCE_SWAP_BUG),
-        ),
+        pytest.param(three_red_keys, reachable_positions_bruteforce),
     ],
 )
 def test_existing_simulator_survives_reach(build, fn):
