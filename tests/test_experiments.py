@@ -1,0 +1,134 @@
+"""The paper's experiment configs, resuming runs, and the generated report."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hydra import compose, initialize_config_dir
+
+from carrt import records
+from carrt.report import PAPER
+from carrt.report import main as report_main
+from carrt.run import run
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+FIGURES = sorted(p.stem for p in (ROOT / "experiments" / "figure").glob("*.yaml"))
+MODELS = tempfile.mkdtemp(prefix="carrt-test-models-")
+
+
+def make_cfg(*overrides: str, return_hydra_config: bool = False):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(
+            config_name="config",
+            overrides=["progress=false", f"models_dir={MODELS}", *overrides],
+            return_hydra_config=return_hydra_config,
+        )
+
+
+def test_one_experiment_per_paper_figure():
+    assert FIGURES == sorted(PAPER)
+
+
+@pytest.mark.parametrize("figure", FIGURES)
+def test_experiment_selects_env_sweep_and_the_papers_settings(figure):
+    cfg = make_cfg(f"+figure={figure}", return_hydra_config=True)
+    assert cfg.figure == figure and cfg.env.name == figure
+    assert cfg.budget == 20000
+    assert cfg.smoothing._target_.endswith("LaplaceSmoothing")
+    # the paper's rates: 1e-5 on the DualHallway family, 1e-3 on CascadingLockDoor
+    expected_rate = 1e-3 if figure == "cascading_lock_door" else 1e-5
+    assert cfg.smoothing.rate == pytest.approx(expected_rate)
+    planners = set(cfg.hydra.sweeper.params.planner.split(","))
+    assert {"rrt", "weighted_rrt", "ca_rrt", "go_explore", "oracle"} <= planners
+    # HS-RRT only where its demonstration's map is the figure's
+    assert ("hs_rrt" in planners) == (figure in ("dual_hallway", "cascading_lock_door"))
+    assert cfg.demo.env_id == cfg.env.id or "hs_rrt" not in planners
+
+
+def test_hs_rrt_runs_on_its_demonstrations_instance_unless_told_otherwise():
+    cfg = make_cfg("planner=hs_rrt", "seed=7")
+    assert cfg.instance == cfg.demo.instance == 1_000_000 and cfg.seed == 7
+    assert make_cfg("planner=hs_rrt", "instance=3").instance == 3
+    assert make_cfg("planner=weighted_rrt", "seed=7").instance == 7
+    # CascadingLockDoor brings its own demonstration
+    cld = make_cfg("planner=hs_rrt", "env=cascading_lock_door")
+    assert cld.demo.env_id == "CARRT/CascadingLockDoor-v0"
+
+
+def test_a_complete_run_is_not_run_again(tmp_path):
+    cfg = make_cfg("planner=weighted_rrt", "budget=300", "seed=1")
+    first = run(cfg, tmp_path)
+    stamp = {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()}
+    again = run(cfg, tmp_path)
+    assert again["resumed"] and again["config_hash"] == first["config_hash"]
+    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()} == stamp
+
+
+def test_a_run_dir_of_another_config_is_refused_and_kept(tmp_path):
+    run(make_cfg("planner=weighted_rrt", "budget=300", "seed=1"), tmp_path)
+    before = (tmp_path / records.RUN_JSON).read_bytes()
+    with pytest.raises(ValueError, match="another config") as err:
+        run(make_cfg("planner=weighted_rrt", "budget=301", "seed=1"), tmp_path)
+    assert str(tmp_path) in str(err.value)
+    assert (tmp_path / records.RUN_JSON).read_bytes() == before
+
+
+def test_an_interrupted_sweep_resumes(tmp_path):
+    sweep = tmp_path / "sweep"
+    args = [
+        sys.executable,
+        "-m",
+        "carrt.run",
+        "-m",
+        "planner=rrt,weighted_rrt",
+        "seed=0,1",
+        "budget=300",
+        f"hydra.sweep.dir={sweep}",
+        "hydra.sweep.subdir=${planner.name}/${seed}",
+        "hydra.launcher.n_jobs=2",
+        f"models_dir={MODELS}",
+    ]
+    first = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert first.returncode == 0, first.stderr[-2000:]
+    # lose one run, as an interrupted sweep would
+    lost = sweep / "rrt" / "1" / records.RUN_JSON
+    lost.unlink()
+    second = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert second.returncode == 0, second.stderr[-2000:]
+    assert second.stdout.count("not run again") == 3
+    assert lost.exists() and len(list(sweep.glob("*/*/run.json"))) == 4
+
+
+def test_report_puts_our_numbers_beside_the_papers(tmp_path):
+    runs = tmp_path / "runs"
+    for planner in ("weighted_rrt", "ca_rrt"):
+        for seed in (0, 1, 2):
+            cfg = make_cfg(f"planner={planner}", f"seed={seed}", "budget=20000")
+            run(cfg, runs / planner / f"seed={seed}")
+    agg = subprocess.run(
+        [sys.executable, "-m", "carrt.aggregate", str(runs), "--out", str(tmp_path / "agg")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert agg.returncode == 0, agg.stderr
+    assert report_main([str(tmp_path / "agg"), "--out", str(tmp_path / "report")]) == 0
+    text = (tmp_path / "report" / "REPORT.md").read_text()
+    summary = pd.read_csv(tmp_path / "agg" / "summary.csv")
+    ours = summary.set_index("planner").loc["ca_rrt", "sat_p50"]
+    assert f"{ours:,.0f}" in text
+    assert "6,836" in text and "12,667" in text and "46%" in text  # the paper's, Sec. V
+    assert "dual_hallway" in text and "Where and why we differ" in text
+
+
+def test_report_without_an_aggregate_says_what_to_run(tmp_path, capsys):
+    assert report_main([str(tmp_path), "--out", str(tmp_path / "out")]) == 2
+    assert "python -m carrt.aggregate" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
