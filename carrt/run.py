@@ -18,7 +18,6 @@ import platform
 import resource
 import sys
 import time
-import traceback
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -37,6 +36,7 @@ from carrt.coverage import save_coverage
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
 from carrt.sim import Simulator
+from carrt.sweep import clear_failure, record_failure
 
 PACKAGES = ("carrt", "minigrid", "gymnasium", "numpy", "torch", "hydra-core", "pandas")
 # Independent streams from one seed: the map instance is minigrid's own seeding of `instance`;
@@ -152,6 +152,9 @@ def run(cfg: DictConfig, run_dir: Path, show_progress: bool = False) -> dict[str
     done = existing_record(cfg, run_dir)
     if done is not None:
         return {**done, "resumed": True}
+    # temporary files of a job killed mid-write (SIGKILL leaves no chance to remove them)
+    for leftover in run_dir.glob(".*.tmp") if run_dir.is_dir() else ():
+        leftover.unlink(missing_ok=True)
     problem, result, wall = explore(cfg, show_progress)
     planner_name = cfg.planner.name
     record = {
@@ -229,11 +232,18 @@ def main(cfg: DictConfig) -> None:
     interactive = single and bool(cfg.progress) and sys.stderr.isatty()
     try:
         record = run(cfg, run_dir, show_progress=interactive)
+        clear_failure(run_dir)
     except Exception as e:
         if not single:
-            # a worker's traceback does not survive the trip back to the launcher: print it here
-            traceback.print_exc()
-            raise
+            # one failing job must not stop the others: record it, report it, go on
+            # (carrt.sweep.FailureReport lists the failures and exits non-zero at the end)
+            path = record_failure(run_dir, list(hydra_cfg.overrides.task), e)
+            print(
+                f"FAILED {' '.join(hydra_cfg.overrides.task)}: {_root_message(e)} ({path})",
+                file=sys.stderr,
+                flush=True,
+            )
+            return
         if not isinstance(e, ValueError | InstantiationException):
             raise
         # bad input: one clear message, no traceback, and nothing written

@@ -8,7 +8,7 @@ defaults:
   - planner: ca_rrt
   - bc: cnn
   - smoothing: laplace
-  - override hydra/launcher: joblib
+  - override hydra/launcher: local
 
 # Picks the map instance (unless `instance` is set) and, through an independent random stream,
 # the planner's randomness.
@@ -50,8 +50,9 @@ hydra:
   sweep:
     dir: outputs/multiruns/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${env.name}/${planner.name}/seed=${seed}_${hydra.job.num}
-  launcher:
-    # joblib workers, one per core (-1); override with hydra.launcher.n_jobs=N
-    n_jobs: -1
   job:
     chdir: false
+  callbacks:
+    # a failing job does not stop a sweep; this lists the failures at its end, exit code 1
+    failures:
+      _target_: carrt.sweep.FailureReport
