@@ -212,7 +212,16 @@ def test_joblib_multirun_leaves_complete_run_dirs(tmp_path):
         assert any(line.endswith(str(path.parent / records.COVERAGE)) for line in summaries)
 
 
-@pytest.mark.parametrize("group, valid", [("planner", "weighted_rrt"), ("env", "dual_hallway")])
+@pytest.mark.parametrize(
+    "group, valid",
+    [
+        ("planner", "weighted_rrt"),
+        ("env", "dual_hallway"),
+        ("bc", "cnn_mirror"),
+        ("smoothing", "laplace"),
+        ("demo", "cascading_lock_door"),
+    ],
+)
 def test_unknown_group_option_lists_the_valid_ones(tmp_path, group, valid):
     proc = cli(f"{group}=nope", f"hydra.run.dir={tmp_path / 'run'}")
     assert proc.returncode != 0
