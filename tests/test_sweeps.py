@@ -117,3 +117,33 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
     assert not list(target.glob("**/.*.tmp"))
     frames = [pd.read_parquet(p) for p in target.glob("*/*/" + records.DISCOVERIES)]
     assert len(frames) == 12
+
+
+CONCURRENT_TRAINING = """
+import importlib
+import sys
+from pathlib import Path
+from carrt.demos import load_demo
+from omegaconf import OmegaConf
+
+t = importlib.import_module("carrt.bc.train")  # the module (carrt.bc.train is also a function)
+calls = []
+real = t.train
+t.train = lambda demo, bc: calls.append(1) or real(demo, bc)
+bc = OmegaConf.to_container(OmegaConf.load(sys.argv[2]))
+bc["epochs"] = 3
+path = t.ensure_checkpoint(load_demo("dual_hallway"), bc, Path(sys.argv[1]))
+print("trained" if calls else "read", path.name)
+"""
+
+
+def test_concurrent_workers_train_a_checkpoint_once(tmp_path):
+    models = tmp_path / "models"
+    args = [sys.executable, "-c", CONCURRENT_TRAINING, str(models), str(ROOT / "conf/bc/cnn.yaml")]
+    procs = [subprocess.Popen(args, stdout=subprocess.PIPE, text=True) for _ in range(3)]
+    outs = [p.communicate(timeout=300)[0].split() for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    assert sorted(o[0] for o in outs) == ["read", "read", "trained"]
+    assert len({o[1] for o in outs}) == 1
+    assert [p.name for p in models.glob("*.pt")] == [outs[0][1]]
+    assert not list(models.glob(".*.tmp"))
