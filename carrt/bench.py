@@ -96,19 +96,21 @@ def bench_sim(env_id: str = "CARRT/DualHallway-v0", seed: int = 0) -> None:
 
 
 def _planner_configs() -> dict[str, object]:
-    """Every planner of conf/planner that runs without a demonstration, built from its config."""
+    """Every planner of conf/planner that runs on any map, built from the composed config.
+
+    HS-RRT runs on its demonstration's map only, and CA-RRT has a section of its own.
+    """
     from pathlib import Path
 
     import hydra
-    from omegaconf import OmegaConf
 
     conf = Path(__file__).resolve().parents[1] / "conf" / "planner"
     planners = {}
     for path in sorted(conf.glob("*.yaml")):
-        cfg = OmegaConf.load(path)
-        if "seeder" in cfg:  # needs a demonstration: measured where demonstrations exist
+        if path.stem in ("hs_rrt", "ca_rrt"):
             continue
-        planners[path.stem] = hydra.utils.instantiate(cfg, _convert_="all")
+        cfg = compose([f"planner={path.stem}"])
+        planners[path.stem] = hydra.utils.instantiate(cfg.planner, _convert_="all")
     return planners
 
 
