@@ -9,6 +9,16 @@ from carrt.planners.base import Discoveries, Problem
 from carrt.planners.tree import Tree
 
 
+def seed_step(tree: Tree, sim, found: Discoveries, parent: int, action: int) -> tuple[int, bool]:
+    """One seeding step: act, let the state join the tree under `parent` (once), record its
+    position at iteration 0. Returns the node to continue from and whether the game ended."""
+    terminal = sim.step(int(action))
+    state = sim.snapshot()
+    node = tree.add(state, parent, expandable=not terminal)
+    found.record((state[0], state[1]), 0)
+    return (tree.node_of[state] if node is None else node), terminal
+
+
 class DemonstrationSeeder:
     """HS-RRT (Chang et al. 2019): every state of a demonstration joins the tree.
 
@@ -33,11 +43,7 @@ class DemonstrationSeeder:
         parent, replayed = 0, 0
         for action in demo.actions:
             replayed += 1
-            terminal = sim.step(int(action))
-            state = sim.snapshot()
-            node = tree.add(state, parent, expandable=not terminal)
-            parent = tree.node_of[state] if node is None else node
-            found.record((state[0], state[1]), 0)
+            parent, terminal = seed_step(tree, sim, found, parent, action)
             if terminal:
                 break
         return {"demo_steps": replayed}
@@ -61,14 +67,12 @@ class RolloutSeeder:
         root = tree.states[0]
         for _ in range(self.rollouts):
             sim.restore(root)
-            parent, state = 0, root
+            parent = 0
             for u in rng.random(self.steps).tolist():
-                cum = self.prior.cumulative(None, state, 0)
-                terminal = sim.step(bisect_right(cum, u * cum[-1]))
-                state = sim.snapshot()
-                node = tree.add(state, parent, expandable=not terminal)
-                parent = tree.node_of[state] if node is None else node
-                found.record((state[0], state[1]), 0)
+                cum = self.prior.cumulative(None, tree.states[parent], 0)
+                parent, terminal = seed_step(
+                    tree, sim, found, parent, bisect_right(cum, u * cum[-1])
+                )
                 if terminal:
                     break
         return {
