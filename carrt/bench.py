@@ -247,6 +247,64 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     )
 
 
+def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
+    """What one view costs CA-RRT, against one weighted-RRT iteration, measured side by side:
+    the render, the signature that keys the shared cache, and the network (one view, and per
+    view in a batch of 32), on one torch thread."""
+    import hydra
+    import torch
+
+    from carrt.bc import PaperCNN
+    from carrt.planners import Problem
+    from carrt.reach import reachable_positions
+
+    torch.set_num_threads(1)
+    net = PaperCNN().eval()
+    sim = Simulator.make(env_id, 0)
+    problem = Problem(sim, env_id, 0, reachable_positions(sim.env))
+    weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
+    one, batch = (
+        torch.zeros((1, 56, 56, 3), dtype=torch.uint8),
+        torch.zeros((32, 56, 56, 3), dtype=torch.uint8),
+    )
+
+    def render(n: int) -> None:
+        for _ in range(n):
+            sim.first_person_view()
+
+    def signature(n: int) -> None:
+        for _ in range(n):
+            sim.view_signature()
+
+    def network(n: int) -> None:
+        with torch.inference_mode():
+            for _ in range(n):
+                net(one)
+
+    def network_batched(n: int) -> None:
+        with torch.inference_mode():
+            for _ in range(n // 32):
+                net(batch)
+
+    def rrt_iteration(n: int) -> None:
+        weighted.explore(problem, np.random.default_rng(0), n, stop_at_saturation=False)
+
+    t = interleaved(
+        {
+            "weighted RRT iteration": (rrt_iteration, 20000),
+            "render a view (tile 8)": (render, 200),
+            "view signature": (signature, 400),
+            "network, one view": (network, 100),
+            "network, per view in 32": (network_batched, 320),
+        },
+        rounds=3,
+    )
+    base = t["weighted RRT iteration"]
+    print(f"\n== what a view costs, on {env_id}, one core ==")
+    for name, sec in t.items():
+        print(f"  {name:26s} {sec * 1e6:9.1f} us   {sec / base:7.1f}x a weighted RRT iteration")
+
+
 def bench_rollouts(instances: int = 12) -> None:
     """How far CA-RRT's seeding rollouts reach (positions, mean over instances) for several K x N:
     the measurement behind conf/planner/ca_rrt.yaml's choice. Not a timing."""
@@ -274,6 +332,7 @@ SECTIONS: dict[str, Callable[[], None]] = {
     "sim": bench_sim,
     "planners": bench_planners,
     "ca_rrt": bench_ca_rrt,
+    "views": bench_views,
     "rollouts": bench_rollouts,
 }
 

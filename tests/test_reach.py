@@ -107,7 +107,7 @@ def test_quotient_handles_boxes_and_lava():
 
 
 def test_quotient_handles_lava_and_boxes_with_full_hands():
-    # the same map with a ball to carry on the start side (the case the quotient does handle)
+    # the same map with a ball to carry on the start side: the box is opened with full hands too
     def build(env, grid):
         grid.vert_wall(4, 0)
         grid.set(4, 2, Door("yellow", is_locked=True))
