@@ -32,6 +32,8 @@ import numpy as np
 from minigrid.core.world_object import Door, Wall, WorldObj
 from minigrid.minigrid_env import MiniGridEnv
 
+from carrt.view import FirstPersonView
+
 State = tuple[int, int, int, tuple[int, ...]]
 
 # minigrid's DIR_TO_VEC: 0 right (+x), 1 down (+y), 2 left (-x), 3 up (-y)
@@ -148,6 +150,7 @@ class Simulator:
         self._canonicalize(self._group.values())
         self._objs_t = tuple(self._codes)
         self.mutable_objects = len(objs)
+        self._fpv = None  # the first-person view, built on first use from this scan
 
     def _canonicalize(self, groups) -> None:
         for group in {id(g): g for g in groups}.values():
@@ -264,17 +267,23 @@ class Simulator:
     def position(state: State) -> tuple[int, int]:
         return state[0], state[1]
 
+    @property
+    def fpv(self) -> FirstPersonView:
+        if self._fpv is None:
+            self._fpv = FirstPersonView(self)
+        return self._fpv
+
     def first_person_view(self, tile_size: int = 8) -> np.ndarray:
-        """The agent's point-of-view RGB image of the current state (56x56x3 at tile size 8)."""
-        return self.env.get_pov_render(tile_size)
+        """The agent's point-of-view RGB image of the current state (56x56x3 at tile size 8),
+        pixel for pixel minigrid's `get_pov_render`, drawn from the state (carrt/view.py)."""
+        return self.fpv.image(tile_size)
 
     def view_signature(self) -> bytes:
-        """What determines `first_person_view` exactly: the rotated 7x7 window's object encodings
-        (occluded cells too: minigrid draws them, unhighlighted), its visibility mask and the
-        carried object, which minigrid draws at the agent's cell. Equal signatures give equal
-        images on any instance, so a cache keyed by it is shared across maps."""
-        grid, vis = self.env.gen_obs_grid()
-        return grid.encode().tobytes() + np.packbits(vis).tobytes()
+        """What determines `first_person_view` exactly: the rotated window's object encodings,
+        the carried object (minigrid draws it at the agent's cell) and whether walls occlude.
+        Equal signatures give equal images on any instance, so a cache keyed by it is shared
+        across maps."""
+        return self.fpv.signature()
 
     def view(self, state: State, tile_size: int = 8) -> np.ndarray:
         self.restore(state)

@@ -86,8 +86,16 @@ def test_network_shapes_and_parameter_count():
     assert [m.p for m in net.modules() if isinstance(m, torch.nn.Dropout)] == [0.1]
     convs = [m for m in net.modules() if isinstance(m, torch.nn.Conv2d)]
     assert len(convs) == 6  # (conv + residual block of two convs), repeated
-    # 224 + 2*584 + 1168 + 2*2320 + (3136*16+16) + (16*16+16) + (16*7+7): conv, res, conv, res, fc
-    assert sum(p.numel() for p in net.parameters()) == 57_783
+    # conv 8x8/8 over the cells, res, conv 3x3, res, fc, fc, out:
+    # (3*64*8+8) + 2*584 + 1168 + 2*2320 + (7*7*16*16+16) + (16*16+16) + (16*7+7)
+    assert sum(p.numel() for p in net.parameters()) == 21_471
+    assert net.features(torch.zeros((1, 3, 56, 56))).shape == (1, 16, 7, 7)  # one per cell
+    # 3x3 stride-2 convolutions over the pixels instead: 56 -> 28 -> 14
+    pixels = PaperCNN(kernels=(3, 3), strides=(2, 2))
+    assert pixels.features(torch.zeros((1, 3, 56, 56))).shape == (1, 16, 14, 14)
+    assert sum(p.numel() for p in pixels.parameters()) == 57_783
+    with pytest.raises(ValueError, match="kernel=4 with stride=2"):
+        PaperCNN(kernels=(4, 3), strides=(2, 1))
 
 
 def test_replay_views_pairs_each_action_with_the_view_before_it(demo):

@@ -369,9 +369,15 @@ def test_first_person_view_shows_door_state():
     env.reset(seed=0)
     sim = Simulator(env)
     closed = sim.first_person_view()
-    env.grid.get(3, 2).is_open = True  # what the agent looks at, seen with the door open
+    # what the agent looks at, seen with the door open: the door's code at (3, 2), state 0
+    x, y, d, objs = sim.snapshot()
+    door = 2 + 2 * env.width + 3
+    opened_objs = tuple(c & ~0xFF if c >> 8 == door else c for c in objs)
+    assert opened_objs != objs
+    sim.restore((x, y, d, opened_objs))
     opened = sim.first_person_view()
     assert not np.array_equal(closed, opened)
+    assert np.array_equal(opened, env.get_pov_render(8))
 
 
 # -- errors ---------------------------------------------------------------------------------------

@@ -5,19 +5,41 @@ layers both with 16 output nodes, and a final layer with an output size of 7 [..
 layer is used with a dropout rate of 10%." Input: minigrid's first-person view at tile size 8,
 56 x 56 x 3.
 
-Where the paper is silent we choose: 3x3 convolutions of stride 2 (56 -> 28 -> 14) with 8 and
-16 channels (small, because every distinct view of a run goes through it on a CPU: ~4x cheaper
-than 16 and 32), residual blocks of two 3x3 convolutions, ReLU throughout, and the dropout before
-the first fully-connected layer, where most of the parameters are.
+The paper gives no kernel sizes, strides or channel counts. We choose (conf/bc/cnn.yaml):
+
+- the first convolution reads one map cell per output: kernel and stride 8, the size of a tile,
+  so the 56 x 56 view becomes a 7 x 7 map of cells, as minigrid's own symbolic observation is;
+- the second convolution 3 x 3, stride 1, so the rest of the network works on that 7 x 7 map;
+- 8 and 16 channels; residual blocks of two 3 x 3 convolutions; ReLU throughout; the dropout
+  before the first fully-connected layer, where most of the parameters are.
+
+Every view new to CA-RRT goes through the network on a CPU, inside the planning loop, so its
+cost is the planner's cost: this shape needs ~430k multiply-adds a view, against 2.25M for
+3 x 3 stride-2 convolutions over the pixels (`kernels: [3, 3]`, `strides: [2, 2]`, still
+available), and its first layer is a single matrix product. An odd kernel is padded to keep
+the size ("same"); a kernel equal to its stride is not padded.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import torch
 from torch import nn
 
 VIEW_SHAPE = (56, 56, 3)
 N_ACTIONS = 7
+
+
+def padding_for(kernel: int, stride: int) -> int:
+    if kernel % 2 == 1:
+        return kernel // 2
+    if kernel == stride:
+        return 0
+    raise ValueError(
+        f"kernel={kernel} with stride={stride}: use an odd kernel (padded to keep the size) "
+        "or a kernel equal to its stride (cells read whole, unpadded)"
+    )
 
 
 class ResidualBlock(nn.Module):
@@ -33,21 +55,30 @@ class ResidualBlock(nn.Module):
 class PaperCNN(nn.Module):
     """Views (N, 56, 56, 3) uint8 -> action logits (N, 7)."""
 
-    def __init__(self, channels: tuple[int, int] = (8, 16), hidden: int = 16, dropout: float = 0.1):
+    def __init__(
+        self,
+        channels: Sequence[int] = (8, 16),
+        hidden: int = 16,
+        dropout: float = 0.1,
+        kernels: Sequence[int] = (8, 3),
+        strides: Sequence[int] = (8, 1),
+    ):
         super().__init__()
-        c1, c2 = channels
+        (c1, c2), (k1, k2), (s1, s2) = channels, kernels, strides
         self.features = nn.Sequential(
-            nn.Conv2d(3, c1, 3, stride=2, padding=1),  # conv
+            nn.Conv2d(3, c1, k1, stride=s1, padding=padding_for(k1, s1)),  # conv
             nn.ReLU(),
             ResidualBlock(c1),  # residual block
-            nn.Conv2d(c1, c2, 3, stride=2, padding=1),  # repeated: conv
+            nn.Conv2d(c1, c2, k2, stride=s2, padding=padding_for(k2, s2)),  # repeated: conv
             nn.ReLU(),
             ResidualBlock(c2),  # residual block
         )
+        with torch.no_grad():
+            flat = self.features(torch.zeros(1, VIEW_SHAPE[2], *VIEW_SHAPE[:2])).numel()
         self.head = nn.Sequential(
             nn.Flatten(),
             nn.Dropout(dropout),
-            nn.Linear(c2 * 14 * 14, hidden),  # fully connected, 16
+            nn.Linear(flat, hidden),  # fully connected, 16
             nn.ReLU(),
             nn.Linear(hidden, hidden),  # fully connected, 16
             nn.ReLU(),

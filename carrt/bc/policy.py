@@ -7,8 +7,10 @@ from typing import Any
 
 import numpy as np
 import torch
+from threadpoolctl import threadpool_limits
 from torch import nn
 
+from carrt.bc.inference import compile_network
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
 
 
@@ -17,25 +19,28 @@ class ClonedPolicy:
 
     The network only ever sees a view; the cache is keyed by whatever determines that view (the
     caller's key), so each distinct view goes through the network once.
+
+    Views go through the network one at a time, in numpy (`carrt.bc.inference`: ~4x cheaper
+    than torch for one view of the paper's network), so that a view's probabilities depend on
+    the view alone. A network that the numpy form does not cover runs in torch, also one view
+    at a time.
     """
 
     def __init__(self, model: nn.Module, meta: dict[str, Any] | None = None):
         self.model = model.eval()
         self.meta = meta or {}
-        self.cache: dict[Any, np.ndarray] = {}
-        self.hits = 0
-        self.misses = 0
-        self.inference_s = 0.0
+        self.network = compile_network(self.model)
+        self.meta["engine"] = "torch" if self.network is None else "numpy"
+        self.cache: dict[Any, Any] = {}
 
     def probabilities(self, views: np.ndarray) -> np.ndarray:
         """Uncached: (N, 56, 56, 3) uint8 views -> (N, 7) probabilities (float64)."""
+        views = np.ascontiguousarray(views)
+        if self.network is not None:
+            return np.stack([self.network.probabilities(view) for view in views])
         with torch.inference_mode():
-            logits = self.model(torch.from_numpy(np.ascontiguousarray(views)))
-            return torch.softmax(logits.double(), dim=1).numpy()
-
-    def reset_stats(self) -> None:
-        self.hits = self.misses = 0
-        self.inference_s = 0.0
+            rows = [self.model(torch.from_numpy(view[None]))[0] for view in views]
+            return torch.softmax(torch.stack(rows).double(), dim=1).numpy()
 
 
 # One policy per checkpoint and process: a sweep worker runs many jobs, and the policy's cache of
@@ -53,7 +58,10 @@ def load_policy(demo: Any, bc: Any, models_dir: str | Path = "outputs/models") -
     key = str(path.resolve())
     if key not in _LOADED:
         model, payload = load_model(path, demo)
-        torch.set_num_threads(1)  # sweep workers share the cores: one thread each
+        # sweep workers share the cores: one thread each, for torch and for numpy's BLAS (whose
+        # threads cost more to wake than the small products of one view take)
+        torch.set_num_threads(1)
+        threadpool_limits(1, user_api="blas")
         meta = {k: v for k, v in payload.items() if k not in ("state_dict", "epoch_losses")}
         meta["path"] = str(path)
         _LOADED[key] = ClonedPolicy(model, meta)

@@ -1,12 +1,15 @@
 """Action priors: the distribution an RRT expansion draws its action from.
 
-A prior gives cumulative weights over minigrid's seven actions for the node being expanded
-(left, right, forward, pickup, drop, toggle, done); the loop draws one action from them.
+A prior's `draw(node, state, iteration, u)` turns one uniform number u in [0, 1) into one of
+minigrid's seven actions (left, right, forward, pickup, drop, toggle, done) by inverting the
+cumulative weights it has for that node: the first action whose cumulative weight exceeds
+u times the total. `cumulative` gives those weights, for inspection and tests.
 """
 
 from __future__ import annotations
 
 import time
+from bisect import bisect_right
 from collections.abc import Sequence
 from itertools import accumulate
 
@@ -34,9 +37,13 @@ class FixedPrior:
     def __init__(self, weights: Sequence[float]):
         self.weights = [float(w) for w in weights]
         self._cum = cumulative(weights)
+        self._total = self._cum[-1]
 
     def cumulative(self, node: int, state: State, iteration: int) -> list[float]:
         return self._cum
+
+    def draw(self, node: int, state: State, iteration: int, u: float) -> int:
+        return bisect_right(self._cum, u * self._total)
 
     @classmethod
     def uniform(cls) -> FixedPrior:
@@ -75,6 +82,19 @@ class LaplaceSmoothing:
         scale = 1.0 + alpha * N_ACTIONS
         return [(c + alpha * (k + 1)) / scale for k, c in enumerate(raw_cum)]
 
+    def draw(self, raw_cum: list[float], iteration: int, u: float) -> int | None:
+        """The action u draws from the smoothed probabilities (None once the hand weights take
+        over): the first k with raw_cum[k] + alpha (k + 1) > u (1 + alpha |A|), which is
+        `smooth`'s cumulative inverted without building it, as the loop does every iteration."""
+        alpha = self.alpha0 + self.rate * iteration
+        if self.cutoff is not None and alpha >= self.cutoff:
+            return None
+        v = u * (raw_cum[-1] + alpha * N_ACTIONS)
+        k, last = 0, N_ACTIONS - 1
+        while k < last and raw_cum[k] + alpha * (k + 1) <= v:
+            k += 1
+        return k
+
 
 class NoSmoothing:
     """The raw cloned probabilities throughout (for ablations)."""
@@ -85,16 +105,19 @@ class NoSmoothing:
     def smooth(self, raw_cum: list[float], iteration: int) -> list[float]:
         return raw_cum
 
+    def draw(self, raw_cum: list[float], iteration: int, u: float) -> int:
+        return bisect_right(raw_cum, u * raw_cum[-1])
+
 
 class ClonedPrior:
     """CA-RRT's prior: the cloned policy's probabilities for the view at the node, smoothed,
     with a switch to the hand weights once the smoothing reaches its cutoff.
 
     The view is a deterministic function of the state, and a node's state never changes, so
-    each node's probabilities are looked up once; across nodes they are cached by what
-    determines the view on this instance (agent cell and direction, what it carries, and the
-    state of every mutable object inside its 7x7 view), so that a view goes through the network
-    once per run however many states share it.
+    each node's probabilities are looked up once; across nodes they are cached by the view's
+    signature (`Simulator.view_signature`, a few microseconds), so that a view goes through the
+    network once however many states share it. The policy's cache, keyed the same way, carries
+    views over from earlier runs of the process, on any map.
     """
 
     def __init__(self, policy, smoothing, fallback: Sequence[float]):
@@ -107,40 +130,16 @@ class ClonedPrior:
     def start(self, problem) -> None:
         self.sim = problem.sim
         self._node: dict[int, list[float]] = {}
-        self._view: dict[tuple, list[float]] = {}
+        self._view: dict[bytes, list[float]] = {}
         self.hits = self.shared_hits = self.misses = 0
         self.inference_s = 0.0
         self.lookups = 0
 
-    def view_key(self, state: State) -> tuple:
-        x, y, d, objs = state
-        # minigrid's view window: 7 cells ahead, 3 to each side (get_view_exts)
-        if d == 0:
-            x0, y0 = x, y - 3
-        elif d == 1:
-            x0, y0 = x - 3, y
-        elif d == 2:
-            x0, y0 = x - 6, y - 3
-        else:
-            x0, y0 = x - 3, y - 6
-        width = self.sim.width
-        local = []
-        for slot, code in enumerate(objs):
-            loc = code >> 8
-            if loc == 1:
-                local.append((slot, code))
-            elif loc >= 2:
-                ox, oy = (loc - 2) % width, (loc - 2) // width
-                if x0 <= ox < x0 + 7 and y0 <= oy < y0 + 7:
-                    local.append((slot, code))
-        return (x, y, d, tuple(local))
-
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
-        key = self.view_key(state)
-        cum = self._view.get(key)
+        signature = self.sim.view_signature()
+        cum = self._view.get(signature)
         if cum is None:
-            signature = self.sim.view_signature()
             cum = self.policy.cache.get(signature)
             if cum is None:  # a view the network has not seen: render it and ask
                 self.misses += 1
@@ -152,20 +151,35 @@ class ClonedPrior:
                 self.policy.cache[signature] = cum
             else:
                 self.shared_hits += 1
-            self._view[key] = cum
+            self._view[signature] = cum
         else:
             self.hits += 1
         return cum
 
-    def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
-        if iteration >= self._switch:
-            return self.fallback._cum
+    def _raw_at(self, node: int | None, state: State) -> list[float]:
         raw = self._node.get(node) if node is not None else None
         if raw is None:
             raw = self.raw(state)
             if node is not None:
                 self._node[node] = raw
-        return self.smoothing.smooth(raw, iteration) or self.fallback._cum
+        return raw
+
+    def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
+        """The smoothed cumulative probabilities at the node (the sim must be at `state`)."""
+        if iteration >= self._switch:
+            return self.fallback._cum
+        smoothed = self.smoothing.smooth(self._raw_at(node, state), iteration)
+        return self.fallback._cum if smoothed is None else smoothed
+
+    def draw(self, node: int | None, state: State, iteration: int, u: float) -> int:
+        if iteration < self._switch:
+            raw = self._node.get(node)
+            if raw is None:
+                raw = self._raw_at(node, state)
+            action = self.smoothing.draw(raw, iteration, u)
+            if action is not None:
+                return action
+        return self.fallback.draw(node, state, iteration, u)
 
     def stats(self) -> dict:
         return {

@@ -12,8 +12,6 @@ steps are not iterations but are counted in `env_steps`.
 
 from __future__ import annotations
 
-from bisect import bisect_right
-
 import numpy as np
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
@@ -68,7 +66,7 @@ class RRT:
         positions_seeded = len(found)
         width, height = sim.width, sim.height
         index, states = tree.index, tree.states
-        restore, step, snapshot = sim.restore, sim.step, sim.snapshot
+        restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, prior.draw
 
         iteration = 0
         done = stop_at_saturation and found.saturated
@@ -79,8 +77,8 @@ class RRT:
                 node = index.nearest(qx * width, qy * height, u_node)  # nearest node to q
                 state = states[node]
                 restore(state)  # restore it
-                cum = prior.cumulative(node, state, iteration)  # the prior at that node
-                terminal = step(bisect_right(cum, u_action * cum[-1]))  # one action, one step
+                action = draw(node, state, iteration, u_action)  # from the prior at that node
+                terminal = step(action)  # one action, one step
                 child = snapshot()
                 if tree.add(child, node, expandable=not terminal) is not None:  # a new state
                     if found.record((child[0], child[1]), iteration) and stop_at_saturation:

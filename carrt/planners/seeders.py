@@ -61,18 +61,14 @@ class RolloutSeeder:
         self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
 
     def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
-        from bisect import bisect_right
-
-        sim = problem.sim
+        sim, draw = problem.sim, self.prior.draw
         root = tree.states[0]
         for _ in range(self.rollouts):
             sim.restore(root)
             parent = 0
             for u in rng.random(self.steps).tolist():
-                cum = self.prior.cumulative(None, tree.states[parent], 0)
-                parent, terminal = seed_step(
-                    tree, sim, found, parent, bisect_right(cum, u * cum[-1])
-                )
+                action = draw(parent, tree.states[parent], 0, u)
+                parent, terminal = seed_step(tree, sim, found, parent, action)
                 if terminal:
                     break
         return {
