@@ -191,9 +191,11 @@ def compose(overrides: list[str]):
 def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
     """CA-RRT's wall-clock against weighted RRT's, same instances, same run, one core.
 
-    Both run the full budget (no stop at saturation), so the ratio is the cost of an iteration.
-    "cold": the first run of a process, every view new to the policy; "warm": later runs of a
-    sweep worker, whose policy already knows the views it met on earlier maps.
+    Both run the full budget (no stop at saturation), so the ratio is the cost of an iteration,
+    seeding included. Three states of the policy's view cache:
+    "cold", the first run of a process, every view new to the policy; "warm", a second map in
+    the same process; "sweep", the mean of the next ten maps, as a sweep worker runs them.
+    Weighted RRT runs between every two CA-RRT runs, so that drift hits both alike.
     """
     import hydra
 
@@ -201,80 +203,90 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     from carrt.planners import Problem
     from carrt.reach import reachable_positions
 
+    def problem(instance: int) -> Problem:
+        sim = Simulator.make(env_id, instance)
+        return Problem(sim, env_id, instance, reachable_positions(sim.env))
+
+    def timed(planner, instance: int, rng_seed: int):
+        prob = problem(instance)
+        start = time.perf_counter()
+        result = planner.explore(prob, np.random.default_rng(rng_seed), budget, False)
+        return time.perf_counter() - start, result
+
     cfg = compose(["planner=ca_rrt", f"env.id={env_id}"])
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
     policy_module._LOADED.clear()
-    ca = hydra.utils.instantiate(
-        cfg.planner, _convert_="all"
-    )  # trains if the checkpoint is missing
+    ca = hydra.utils.instantiate(cfg.planner, _convert_="all")  # trains if missing
     seeds = (0, 1, 2, 3, 4)
-    walls = {"weighted_rrt": [], "ca_rrt cold": [], "ca_rrt warm": []}
-    extras = []
+    ratios: dict[str, list[float]] = {"cold": [], "warm": [], "sweep": []}
+    walls: dict[str, list[float]] = {"weighted_rrt": [], "cold": [], "warm": [], "sweep": []}
+    misses: dict[str, list[int]] = {"cold": [], "warm": [], "sweep": []}
     for s in seeds:
-        for name in ("weighted_rrt", "ca_rrt"):
-            sim = Simulator.make(env_id, s)
-            problem = Problem(sim, env_id, s, reachable_positions(sim.env))
-            planner = weighted if name == "weighted_rrt" else ca
-            if name == "ca_rrt":
-                ca.prior.policy.cache.clear()  # cold: nothing known
-            start = time.perf_counter()
-            result = planner.explore(problem, np.random.default_rng(s), budget, False)
-            walls[name if name == "weighted_rrt" else "ca_rrt cold"].append(
-                time.perf_counter() - start
-            )
-            if name == "ca_rrt":
-                extras.append(result.extras)
-                sim = Simulator.make(env_id, s + 100)  # warm: a new map, known views kept
-                problem = Problem(sim, env_id, s + 100, reachable_positions(sim.env))
-                start = time.perf_counter()
-                planner.explore(problem, np.random.default_rng(s), budget, False)
-                walls["ca_rrt warm"].append(time.perf_counter() - start)
-    base = statistics.median(walls["weighted_rrt"])
+        ca.prior.policy.cache.clear()  # a new process: nothing known
+        maps = [("cold", s), ("warm", s + 100)] + [("sweep", s + 200 + 10 * k) for k in range(10)]
+        sweep_wall = sweep_weighted = 0.0
+        for name, instance in maps:
+            w_wall, _ = timed(weighted, instance, instance)
+            c_wall, result = timed(ca, instance, instance)
+            misses[name].append(result.extras["bc_view_cache_misses"])
+            if name == "sweep":
+                sweep_wall, sweep_weighted = sweep_wall + c_wall, sweep_weighted + w_wall
+                continue
+            walls["weighted_rrt"].append(w_wall)
+            walls[name].append(c_wall)
+            ratios[name].append(c_wall / w_wall)
+        walls["sweep"].append(sweep_wall / 10)
+        ratios["sweep"].append(sweep_wall / sweep_weighted)
     print(
         f"\n== CA-RRT vs weighted RRT on {env_id}, budget {budget} (full), "
-        f"median of {len(seeds)} instances, one core =="
+        f"medians over instances {seeds[0]}-{seeds[-1]}, one core =="
     )
-    for name, w in walls.items():
+    print(f"  weighted_rrt   {statistics.median(walls['weighted_rrt']):8.3f} s per run")
+    for name in ("cold", "warm", "sweep"):
         print(
-            f"  {name:14s} {statistics.median(w):8.3f} s per run   "
-            f"{statistics.median(w) / base:6.2f}x weighted RRT"
+            f"  ca_rrt {name:6s}  {statistics.median(walls[name]):8.3f} s per run   "
+            f"{statistics.median(ratios[name]):5.2f}x weighted RRT   "
+            f"{statistics.median(misses[name]):5.0f} views through the network"
         )
-    misses = statistics.median(e["bc_view_cache_misses"] for e in extras)
-    infer = statistics.median(e["bc_inference_s"] for e in extras)
-    print(
-        f"  ca_rrt cold: {misses:.0f} views through the network, "
-        f"{infer:.3f} s rendering + inference"
-    )
 
 
 def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     """What one view costs CA-RRT, against one weighted-RRT iteration, measured side by side:
-    the render, the signature that keys the shared cache, and the network (one view, and per
-    view in a batch of 32), on one torch thread."""
+    its signature (which keys the caches), its image, and the cloned network on it: in numpy
+    as CA-RRT runs it, and in torch (one view, and per view in a batch of 32), one thread."""
     import hydra
     import torch
+    from threadpoolctl import threadpool_limits
 
     from carrt.bc import PaperCNN
+    from carrt.bc.inference import compile_network
     from carrt.planners import Problem
     from carrt.reach import reachable_positions
 
     torch.set_num_threads(1)
+    threadpool_limits(1, user_api="blas")
     net = PaperCNN().eval()
+    engine = compile_network(net)
     sim = Simulator.make(env_id, 0)
     problem = Problem(sim, env_id, 0, reachable_positions(sim.env))
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
-    one, batch = (
-        torch.zeros((1, 56, 56, 3), dtype=torch.uint8),
-        torch.zeros((32, 56, 56, 3), dtype=torch.uint8),
-    )
+    states = _tree_states(sim, 400, np.random.default_rng(0))
+    view = sim.first_person_view()
+    one, batch = (torch.from_numpy(view[None]), torch.from_numpy(np.stack([view] * 32)))
+
+    def signature(n: int) -> None:  # new states, as CA-RRT meets them
+        for i in range(n):
+            sim.restore(states[i % len(states)])
+            sim.view_signature()
 
     def render(n: int) -> None:
-        for _ in range(n):
+        for i in range(n):
+            sim.restore(states[i % len(states)])
             sim.first_person_view()
 
-    def signature(n: int) -> None:
+    def numpy_network(n: int) -> None:
         for _ in range(n):
-            sim.view_signature()
+            engine.probabilities(view)
 
     def network(n: int) -> None:
         with torch.inference_mode():
@@ -292,17 +304,18 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     t = interleaved(
         {
             "weighted RRT iteration": (rrt_iteration, 20000),
-            "render a view (tile 8)": (render, 200),
-            "view signature": (signature, 400),
-            "network, one view": (network, 100),
-            "network, per view in 32": (network_batched, 320),
+            "view signature": (signature, 2000),
+            "render a view (tile 8)": (render, 1000),
+            "network, numpy, one view": (numpy_network, 500),
+            "network, torch, one view": (network, 200),
+            "network, torch, per view in 32": (network_batched, 640),
         },
         rounds=3,
     )
     base = t["weighted RRT iteration"]
     print(f"\n== what a view costs, on {env_id}, one core ==")
     for name, sec in t.items():
-        print(f"  {name:26s} {sec * 1e6:9.1f} us   {sec / base:7.1f}x a weighted RRT iteration")
+        print(f"  {name:31s} {sec * 1e6:9.1f} us   {sec / base:7.1f}x a weighted RRT iteration")
 
 
 def bench_rollouts(instances: int = 12) -> None:

@@ -25,6 +25,10 @@ from minigrid.core.grid import Grid
 from minigrid.core.world_object import Wall, WorldObj
 
 EMPTY = 1  # minigrid's OBJECT_TO_IDX["empty"]: a cell without an object encodes as (1, 0, 0)
+# in `FirstPersonView.visible`: an occluded cell, and the agent's cell with empty hands (no
+# packed encoding takes these values: a type index is below 256)
+OCCLUDED = -1
+NOTHING = -2
 
 
 def _pack(encoding) -> int:
@@ -88,11 +92,17 @@ class FirstPersonView:
             self._rotated.append(place.tolist())
         # per object slot: its type and colour, packed (they never change; the state is in the code)
         self._kind_color = [_pack(obj.encode()) & ~0xFF for obj in sim._objs]
+        self._agent_cell = (size // 2) * size + size - 1
+        self._all_visible = np.ones(size * size, dtype=bool)
+        # every packed encoding met, sorted, and whether it lets the agent see behind it
         self._see_behind: dict[int, bool] = {}
-        self._vis: dict[bytes, np.ndarray] = {}
+        self._codes = np.zeros(0, np.int64)
+        self._see = np.zeros(0, bool)
+        self._vis: dict[bytes, np.ndarray] = {}  # see-behind pattern -> visibility
+        self._signatures: dict[bytes, bytes] = {}  # window and carried object -> signature
         self._objects: dict[int, WorldObj | None] = {}
-        # per tile size: tile key -> index, the tiles, and the tiles stacked (None when stale)
-        self._atlases: dict[int, list] = {}
+        self._atlases: dict[int, dict] = {}  # per tile size: the tiles drawn
+        self._tiles_of: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -125,43 +135,74 @@ class FirstPersonView:
                 carried = kind_color[slot] | (code & 0xFF)
         return window, carried
 
-    def signature(self) -> bytes:
-        """Equal signatures give equal images, on any map: the rotated window's encodings, the
-        carried object and whether walls occlude (what `gen_obs_grid` reads)."""
-        window, carried = self.window()
-        tail = b"-" if carried is None else carried.to_bytes(3, "big")
-        return window.tobytes() + tail + (b"s" if self.see_through_walls else b"o")
-
-    # -- the image -------------------------------------------------------------------------------
-
     def _object(self, packed: int) -> WorldObj | None:
         if packed not in self._objects:
             kind, color, state = packed >> 16, (packed >> 8) & 0xFF, packed & 0xFF
-            self._objects[packed] = WorldObj.decode(kind, color, state)
+            self._objects[packed] = None if kind == EMPTY else WorldObj.decode(kind, color, state)
         return self._objects[packed]
 
-    def _learn(self, codes: np.ndarray, tile_size: int) -> None:
-        """Draw the tiles of encodings not met before (minigrid's `Grid.render_tile`, which
-        gives floats that its `Grid.render` stores in a uint8 image), and note whether each
-        lets the agent see behind it."""
-        atlas = self._atlases[tile_size]
-        for code in np.setdiff1d(codes, atlas["codes"]).tolist():
-            obj = None if code >> 16 == EMPTY else self._object(code)
+    def _learn(self, codes: np.ndarray) -> None:
+        """Note whether each encoding not met before lets the agent see behind it."""
+        for code in np.setdiff1d(codes, self._codes).tolist():
+            obj = self._object(code)
             self._see_behind[code] = obj is None or bool(obj.see_behind())
-            drawn = Grid.render_tile(obj, highlight=True, tile_size=tile_size)
-            atlas["tile"][code] = len(atlas["tiles"])
-            atlas["tiles"].append(np.asarray(drawn).astype(np.uint8))
-        codes = sorted(atlas["tile"])
-        atlas["codes"] = np.array(codes, np.int64)
-        atlas["tile_of"] = np.array([atlas["tile"][c] for c in codes], np.intp)
-        atlas["see"] = np.array([self._see_behind[c] for c in codes], bool)
-        atlas["stack"] = np.stack(atlas["tiles"])
+        known = sorted(self._see_behind)
+        self._codes = np.array(known, np.int64)
+        self._see = np.array([self._see_behind[c] for c in known], bool)
+        self._tiles_of = {}  # the atlases' indexes follow the sorted codes: rebuilt on use
 
-    def _atlas(self, tile_size: int) -> dict:
+    def visible(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What `gen_obs_grid` gives, as packed encodings flat in the order [i * size + j]:
+        occluded cells emptied (OCCLUDED), the agent's cell holding what it carries (or
+        NOTHING); with where each window cell's encoding sits in the sorted known codes, and
+        the visibility mask."""
+        return self._visible(*self.window())
+
+    def _visible(self, window: np.ndarray, carried: int | None):
+        size = self.size
+        codes = self._codes
+        place = np.searchsorted(codes, window)
+        if len(codes) == 0 or place.max() >= len(codes) or (codes[place] != window).any():
+            self._learn(window)
+            place = np.searchsorted(self._codes, window)
+        if self.see_through_walls:
+            vis = self._all_visible
+        else:
+            see = self._see[place]
+            key = see.tobytes()
+            vis = self._vis.get(key)
+            if vis is None:
+                vis = self._vis[key] = process_vis(see.reshape(size, size).tolist(), size).ravel()
+        seen = np.where(vis, window, OCCLUDED)
+        seen[self._agent_cell] = NOTHING if carried is None else carried
+        return seen, place, vis
+
+    def signature(self) -> bytes:
+        """Equal signatures give equal images, on any map, and different ones different images:
+        what `gen_obs_grid` gives (the rotated window, occluded cells emptied, the carried
+        object at the agent's cell) and whether walls occlude."""
+        window, carried = self.window()
+        # the same window seen again on this map (another state, the same surroundings)
+        raw = window.tobytes() + (b"" if carried is None else carried.to_bytes(3, "big"))
+        signature = self._signatures.get(raw)
+        if signature is None:
+            seen, _, _ = self._visible(window, carried)
+            signature = seen.tobytes() + (b"s" if self.see_through_walls else b"o")
+            self._signatures[raw] = signature
+        return signature
+
+    # -- the image -------------------------------------------------------------------------------
+
+    def _tile_index(self, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
+        """Per known code (in sorted order) the index of its highlighted tile, and the tiles
+        stacked: 0 an occluded cell (emptied by process_vis, drawn without highlight), 1 the
+        agent's cell with empty hands, then what minigrid's `Grid.render_tile` draws (floats,
+        which its `Grid.render` stores in a uint8 image)."""
+        cached = self._tiles_of.get(tile_size)
+        if cached is not None:
+            return cached
         atlas = self._atlases.get(tile_size)
         if atlas is None:
-            # tiles 0-1: an occluded cell (emptied by process_vis, drawn without highlight) and
-            # the agent's own cell with empty hands; tiles of carried objects are added after
             fixed = [
                 Grid.render_tile(None, highlight=False, tile_size=tile_size),
                 Grid.render_tile(None, agent_dir=3, highlight=True, tile_size=tile_size),
@@ -169,14 +210,19 @@ class FirstPersonView:
             atlas = self._atlases[tile_size] = {
                 "tiles": [np.asarray(t).astype(np.uint8) for t in fixed],
                 "tile": {},  # packed encoding -> its tile, highlighted
-                "codes": np.zeros(0, np.int64),  # the encodings known, sorted
-                "agent": {},  # carried object's packed encoding -> the agent's tile
+                "agent": {},  # the carried object's packed encoding -> the agent's tile
             }
-        return atlas
+        for code in self._codes.tolist():
+            if code not in atlas["tile"]:
+                drawn = Grid.render_tile(self._object(code), highlight=True, tile_size=tile_size)
+                atlas["tile"][code] = len(atlas["tiles"])
+                atlas["tiles"].append(np.asarray(drawn).astype(np.uint8))
+        index = np.array([atlas["tile"][c] for c in self._codes.tolist()], np.intp)
+        cached = self._tiles_of[tile_size] = (index, np.stack(atlas["tiles"]))
+        return cached
 
-    def _agent_tile(self, atlas: dict, carried: int | None, tile_size: int) -> int:
-        if carried is None:
-            return 1
+    def _agent_tile(self, carried: int, tile_size: int) -> int:
+        atlas = self._atlases[tile_size]
         tile = atlas["agent"].get(carried)
         if tile is None:
             drawn = Grid.render_tile(
@@ -184,30 +230,20 @@ class FirstPersonView:
             )
             tile = atlas["agent"][carried] = len(atlas["tiles"])
             atlas["tiles"].append(np.asarray(drawn).astype(np.uint8))
-            atlas["stack"] = np.stack(atlas["tiles"])
+            self._tiles_of.pop(tile_size, None)
         return tile
 
     def image(self, tile_size: int = 8) -> np.ndarray:
         """The view as `MiniGridEnv.get_pov_render(tile_size)` draws it."""
-        window, carried = self.window()
+        seen, place, vis = self.visible()
         size = self.size
-        atlas = self._atlas(tile_size)
-        codes = atlas["codes"]
-        place = np.searchsorted(codes, window)
-        if len(codes) == 0 or place.max() >= len(codes) or (codes[place] != window).any():
-            self._learn(window, tile_size)
-            place = np.searchsorted(atlas["codes"], window)
-        if self.see_through_walls:
-            vis = np.ones(size * size, dtype=bool)
-        else:
-            see = atlas["see"][place]
-            key = see.tobytes()
-            vis = self._vis.get(key)
-            if vis is None:
-                vis = self._vis[key] = process_vis(see.reshape(size, size).tolist(), size).ravel()
-        index = np.where(vis, atlas["tile_of"][place], 0)
+        tile_of, _ = self._tile_index(tile_size)
+        index = np.where(vis, tile_of[place], 0)
         # the agent's cell shows what it carries (gen_obs_grid), under the agent, facing up
-        index[(size // 2) * size + size - 1] = self._agent_tile(atlas, carried, tile_size)
-        tiles = atlas["stack"][index.reshape(size, size)]  # [i, j, row, col]
+        carried = int(seen[self._agent_cell])
+        agent = 1 if carried == NOTHING else self._agent_tile(carried, tile_size)
+        index[self._agent_cell] = agent
+        _, stack = self._tile_index(tile_size)
+        tiles = stack[index.reshape(size, size)]  # [i, j, row, col]
         # -> image[j * tile + row, i * tile + col]
         return tiles.transpose(1, 2, 0, 3, 4).reshape(size * tile_size, size * tile_size, 3)
