@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from carrt.bc import PaperCNN, ensure_checkpoint, load_model, load_policy
 from carrt.bc.checkpoint import CheckpointError, checkpoint_name
@@ -164,6 +166,20 @@ def test_foreign_checkpoint_fails_naming_the_file(demo, models, policy, tmp_path
         load_model(path, other)
 
 
+def test_checkpoint_of_another_network_shape_fails_naming_the_file(demo, models, policy, tmp_path):
+    """Weights saved for one shape of the network, under a recipe that now builds another (a
+    checkpoint from before the recipe's defaults changed): refused, named, kept."""
+    payload = torch.load(models / checkpoint_name(demo, BC), weights_only=False)
+    payload["state_dict"] = PaperCNN(kernels=(3, 3), strides=(2, 2)).state_dict()
+    path = tmp_path / checkpoint_name(demo, BC)
+    torch.save(payload, path)
+    before = path.read_bytes()
+    with pytest.raises(CheckpointError, match="do not fit the network") as err:
+        load_policy(demo, BC, tmp_path)
+    assert str(path) in str(err.value) and "python -m carrt.train" in str(err.value)
+    assert path.read_bytes() == before
+
+
 # -- cached inference -----------------------------------------------------------------------------
 
 
@@ -207,6 +223,32 @@ def test_laplace_arithmetic_and_the_switch_at_the_cutoff():
     assert NoSmoothing().smooth(cum, 10**9) == cum
 
 
+@settings(max_examples=200, deadline=None)
+@given(
+    probs=st.lists(st.floats(0.0, 1.0), min_size=7, max_size=7).filter(lambda p: sum(p) > 0.01),
+    iteration=st.integers(0, 60_000),
+    u=st.floats(0.0, 1.0, exclude_max=True),
+)
+def test_draws_invert_the_smoothed_cumulative(probs, iteration, u):
+    """What the loop draws (`draw`, without building the list) is what `smooth`'s cumulative
+    gives for the same u, up to a u within rounding of a step of that cumulative."""
+    from bisect import bisect_right
+
+    total = sum(probs)
+    cum = list(np.cumsum([p / total for p in probs]))
+    cum[-1] = 1.0
+    for smoothing in (LaplaceSmoothing(0.1, 1e-5, 0.5), NoSmoothing()):
+        smoothed = smoothing.smooth(cum, iteration)
+        drawn = smoothing.draw(cum, iteration, u)
+        if smoothed is None:
+            assert drawn is None
+            continue
+        expected = bisect_right(smoothed, u * smoothed[-1])
+        if drawn != expected:  # only where u sits on a step, within rounding
+            assert abs(u * smoothed[-1] - smoothed[min(drawn, expected)]) < 1e-12
+        assert 0 <= drawn < 7
+
+
 def test_prior_switches_to_hand_weights_at_the_cutoff(policy):
     sim = Simulator.make(DUAL, 0)
     planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-3, 0.5), HAND, 0, 0)
@@ -215,6 +257,12 @@ def test_prior_switches_to_hand_weights_at_the_cutoff(policy):
     state = sim.snapshot()
     assert prior.cumulative(None, state, 399) != FixedPrior(HAND)._cum
     assert prior.cumulative(None, state, 400) == FixedPrior(HAND)._cum
+    # draws: from the hand weights from the cutoff on, whatever the policy says
+    hand = FixedPrior(HAND)
+    us = np.random.default_rng(0).random(500)
+    assert [prior.draw(None, state, 400, u) for u in us] == [hand.draw(0, state, 1, u) for u in us]
+    before = [prior.draw(None, state, 399, u) for u in us]
+    assert before != [hand.draw(0, state, 1, u) for u in us]
 
 
 # -- CA-RRT ---------------------------------------------------------------------------------------

@@ -14,6 +14,7 @@ from torch import nn
 
 from carrt.bc.checkpoint import (
     FORMAT,
+    CheckpointError,
     checkpoint_name,
     demo_digest,
     lock_for,
@@ -119,6 +120,13 @@ def load_model(path: Path, demo: Demonstration | None = None) -> tuple[nn.Module
             f"{demo.name!r}; it was left as it is: {fix}"
         )
     model = build_model(payload["bc"])
-    model.load_state_dict(payload["state_dict"])
+    try:
+        model.load_state_dict(payload["state_dict"])
+    except RuntimeError as e:  # weights of another shape than its recipe builds now
+        first = str(e).splitlines()[1].strip() if "\n" in str(e) else str(e)
+        raise CheckpointError(
+            f"{path}: its weights do not fit the network its bc config builds ({first}); "
+            f"it was left as it is: {fix}"
+        ) from None
     model.eval()
     return model, payload
