@@ -179,8 +179,9 @@ def build(agg_dir: Path, figures_dir: Path, out: Path, command: str) -> str:
         "- **The hand weights** are ours (`hand_weights` in `conf/config.yaml`): the paper does "
         "not publish its own, so weighted RRT, and CA-RRT once its smoothing hits the cutoff, "
         "draw from a different distribution.",
-        "- **The network's channel counts** (8 and 16) are ours; the paper gives the layers, "
-        "not their widths.",
+        "- **The network's shapes** are ours (the paper gives the layers, not their shapes): "
+        "its first convolution reads one map cell, an 8x8 tile, per output, the second is 3x3, "
+        "with 8 and 16 channels (`carrt/bc/model.py`).",
         "- **A tree node is a full game state** (doors and carried objects included) and a "
         "child joins only if its state is new; the paper does not say how it tells states apart.",
         "- **Ground truth** is exact (`carrt.reach`), computed per instance.",

@@ -377,6 +377,21 @@ def test_fixed_prior_cumulative():
     assert FixedPrior.uniform().cumulative(0, None, 1) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
 
 
+def test_a_prior_with_only_cumulative_weights_is_inverted_for_it():
+    """A prior written against `cumulative` alone explores as the same weights' `draw` does."""
+
+    class OnlyCumulative:
+        def __init__(self, weights):
+            self._cum = np.cumsum(weights).tolist()
+
+        def cumulative(self, node, state, iteration):
+            return self._cum
+
+    a = RRT(prior=OnlyCumulative(WEIGHTS)).explore(make_problem(DUAL, 1), planner_rng(3), 3000)
+    b = RRT(prior=FixedPrior(WEIGHTS)).explore(make_problem(DUAL, 1), planner_rng(3), 3000)
+    assert a.discoveries == b.discoveries and a.tree_size == b.tree_size
+
+
 def test_the_prior_steers_the_actions():
     # turning only: the agent never leaves its cell, and the tree holds its four directions
     turning = RRT(prior=FixedPrior([1, 1, 0, 0, 0, 0, 0])).explore(

@@ -31,6 +31,20 @@ def cumulative(weights: Sequence[float], name: str = "weights") -> list[float]:
     return list(accumulate(weights))
 
 
+def drawer(prior):
+    """The prior's `draw`; for a prior that only gives `cumulative(node, state, iteration)`,
+    a draw that inverts it."""
+    draw = getattr(prior, "draw", None)
+    if draw is not None:
+        return draw
+
+    def invert(node: int | None, state: State, iteration: int, u: float) -> int:
+        cum = prior.cumulative(node, state, iteration)
+        return bisect_right(cum, u * cum[-1])
+
+    return invert
+
+
 class FixedPrior:
     """The same weights at every node: uniform (vanilla RRT) or hand-crafted (weighted RRT)."""
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
-from carrt.planners.priors import FixedPrior
+from carrt.planners.priors import FixedPrior, drawer
 from carrt.planners.tree import Tree
 
 # random numbers are drawn in blocks: one numpy call per block, not four per iteration
@@ -66,7 +66,7 @@ class RRT:
         positions_seeded = len(found)
         width, height = sim.width, sim.height
         index, states = tree.index, tree.states
-        restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, prior.draw
+        restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, drawer(prior)
 
         iteration = 0
         done = stop_at_saturation and found.saturated

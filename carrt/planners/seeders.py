@@ -6,6 +6,7 @@ import numpy as np
 
 from carrt.demos.base import Demonstration
 from carrt.planners.base import Discoveries, Problem
+from carrt.planners.priors import drawer
 from carrt.planners.tree import Tree
 
 
@@ -61,7 +62,7 @@ class RolloutSeeder:
         self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
 
     def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
-        sim, draw = problem.sim, self.prior.draw
+        sim, draw = problem.sim, drawer(self.prior)
         root = tree.states[0]
         for _ in range(self.rollouts):
             sim.restore(root)
