@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import gc
 import statistics
 import time
 from collections.abc import Callable
@@ -209,6 +210,7 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
 
     def timed(planner, instance: int, rng_seed: int):
         prob = problem(instance)
+        gc.freeze()  # as carrt.run does before a run
         start = time.perf_counter()
         result = planner.explore(prob, np.random.default_rng(rng_seed), budget, False)
         return time.perf_counter() - start, result
@@ -341,12 +343,64 @@ def bench_rollouts(instances: int = 12) -> None:
             print(f"  {env_id:30s} K={k:2d} N={n:3d}  {np.mean(reach):6.1f} of {total}")
 
 
+def bench_policies(instances: int = 20, training_seeds: tuple[int, ...] = (0, 1, 2)) -> None:
+    """How far CA-RRT's rollouts reach with the network read cell by cell (bc=cnn) and with
+    3x3 stride-2 convolutions over the pixels, each trained with several seeds: the
+    measurement behind conf/bc/cnn.yaml's choice. The spread between training seeds of one
+    shape is as wide as the gap between shapes. Not a timing."""
+    import hydra
+
+    from carrt.planners import Problem
+    from carrt.reach import reachable_positions
+
+    shapes = {
+        "cells (cnn)": [],
+        "pixels 3x3/2": ["bc.model.kernels=[3,3]", "bc.model.strides=[2,2]"],
+    }
+    envs = ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0")
+    envs += ("CARRT/DualHallwayDistractors-v0",)
+    problems = {}
+    for env_id in envs:
+        for s in range(instances):
+            sim = Simulator.make(env_id, s)
+            problems[env_id, s] = (sim, reachable_positions(sim.env))
+    print(
+        f"\n== CA-RRT rollout reach (K=8, N=200) by network shape and training seed, mean "
+        f"positions over instances 0-{instances - 1} =="
+    )
+    print(
+        f"  {'shape':14s} {'seed':>4s} {'accuracy':>9s} "
+        + " ".join(f"{e[6:-3]:>24s}" for e in envs)
+    )
+    for shape, overrides in shapes.items():
+        means = []
+        for seed in training_seeds:
+            cfg = compose(["planner=ca_rrt", f"bc.seed={seed}", *overrides])
+            planner = hydra.utils.instantiate(cfg.planner, _convert_="all")
+            row = []
+            for env_id in envs:
+                reach = []
+                for s in range(instances):
+                    sim, reachable = problems[env_id, s]
+                    sim.reset(seed=s)
+                    problem = Problem(sim, env_id, s, reachable)
+                    result = planner.explore(problem, np.random.default_rng(s), 0)
+                    reach.append(result.positions_seeded)
+                row.append(float(np.mean(reach)))
+            means.append(row)
+            accuracy = planner.prior.policy.meta["train_accuracy"]
+            print(f"  {shape:14s} {seed:4d} {accuracy:9.3f} " + " ".join(f"{r:24.1f}" for r in row))
+        mean = np.mean(means, axis=0)
+        print(f"  {shape:14s} {'mean':>4s} {'':9s} " + " ".join(f"{r:24.1f}" for r in mean))
+
+
 SECTIONS: dict[str, Callable[[], None]] = {
     "sim": bench_sim,
     "planners": bench_planners,
     "ca_rrt": bench_ca_rrt,
     "views": bench_views,
     "rollouts": bench_rollouts,
+    "policies": bench_policies,
 }
 
 

@@ -10,6 +10,7 @@ Compose, instantiate, run, record: the planner is built from `conf/planner/*.yam
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import importlib
 import json
@@ -111,6 +112,9 @@ def explore(
         bar.set_postfix(found=f"{found}/{len(problem.reachable)}", refresh=False)
         bar.refresh()
 
+    # What exists now (torch, the policy, the problem) lives as long as the run: out of the
+    # collector's sight, a full collection during the run costs milliseconds, not ~0.25 s.
+    gc.freeze()
     start = time.perf_counter()
     try:
         result = planner.explore(
