@@ -38,6 +38,15 @@ def interleaved(contenders: dict[str, tuple[Callable[[int], None], int]], rounds
     return {name: statistics.median(s) for name, s in samples.items()}
 
 
+def make_problem(env_id: str, instance: int):
+    """A fresh Simulator on the instance, with its exact reachable positions."""
+    from carrt.planners import Problem
+    from carrt.reach import reachable_positions
+
+    sim = Simulator.make(env_id, instance)
+    return Problem(sim, env_id, instance, reachable_positions(sim.env))
+
+
 def _tree_states(sim: Simulator, n: int, rng: np.random.Generator) -> list:
     """States as an RRT tree holds them: reached by random expansions from earlier states."""
     states = [sim.snapshot()]
@@ -121,11 +130,9 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     instance and random stream, so that both do exactly the same expansions; one core."""
     from carrt.planners import Problem
     from carrt.planners.naive import NaiveRRT
-    from carrt.reach import reachable_positions
 
     def problem(seed: int) -> Problem:
-        sim = Simulator.make(env_id, seed)
-        return Problem(sim, env_id, seed, reachable_positions(sim.env))
+        return make_problem(env_id, seed)
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
         start = time.perf_counter()
@@ -201,15 +208,9 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     import hydra
 
     from carrt.bc import policy as policy_module
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
-
-    def problem(instance: int) -> Problem:
-        sim = Simulator.make(env_id, instance)
-        return Problem(sim, env_id, instance, reachable_positions(sim.env))
 
     def timed(planner, instance: int, rng_seed: int):
-        prob = problem(instance)
+        prob = make_problem(env_id, instance)
         gc.freeze()  # as carrt.run does before a run
         start = time.perf_counter()
         result = planner.explore(prob, np.random.default_rng(rng_seed), budget, False)
@@ -262,15 +263,13 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
 
     from carrt.bc import PaperCNN
     from carrt.bc.inference import compile_network
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
 
     torch.set_num_threads(1)
     threadpool_limits(1, user_api="blas")
     net = PaperCNN().eval()
     engine = compile_network(net)
-    sim = Simulator.make(env_id, 0)
-    problem = Problem(sim, env_id, 0, reachable_positions(sim.env))
+    problem = make_problem(env_id, 0)
+    sim = problem.sim
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
     states = _tree_states(sim, 400, np.random.default_rng(0))
     view = sim.first_person_view()
@@ -325,8 +324,7 @@ def bench_rollouts(instances: int = 12) -> None:
     the measurement behind conf/planner/ca_rrt.yaml's choice. Not a timing."""
     import hydra
 
-    from carrt.planners import Problem, ca_rrt
-    from carrt.reach import reachable_positions
+    from carrt.planners import ca_rrt
 
     cfg = compose(["planner=ca_rrt"])
     prior = hydra.utils.instantiate(cfg.planner, _convert_="all").prior
@@ -335,8 +333,7 @@ def bench_rollouts(instances: int = 12) -> None:
         for k, n in ((4, 100), (4, 200), (8, 100), (8, 200), (16, 100)):
             reach = []
             for s in range(instances):
-                sim = Simulator.make(env_id, s)
-                problem = Problem(sim, env_id, s, reachable_positions(sim.env))
+                problem = make_problem(env_id, s)
                 planner = ca_rrt(prior.policy, prior.smoothing, list(cfg.hand_weights), k, n)
                 reach.append(planner.explore(problem, np.random.default_rng(s), 0).positions_seeded)
             total = len(problem.reachable)

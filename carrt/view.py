@@ -151,14 +151,11 @@ class FirstPersonView:
         self._see = np.array([self._see_behind[c] for c in known], bool)
         self._tiles_of = {}  # the atlases' indexes follow the sorted codes: rebuilt on use
 
-    def visible(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _visible(self, window: np.ndarray, carried: int | None):
         """What `gen_obs_grid` gives, as packed encodings flat in the order [i * size + j]:
         occluded cells emptied (OCCLUDED), the agent's cell holding what it carries (or
         NOTHING); with where each window cell's encoding sits in the sorted known codes, and
         the visibility mask."""
-        return self._visible(*self.window())
-
-    def _visible(self, window: np.ndarray, carried: int | None):
         size = self.size
         codes = self._codes
         place = np.searchsorted(codes, window)
@@ -193,14 +190,10 @@ class FirstPersonView:
 
     # -- the image -------------------------------------------------------------------------------
 
-    def _tile_index(self, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
-        """Per known code (in sorted order) the index of its highlighted tile, and the tiles
-        stacked: 0 an occluded cell (emptied by process_vis, drawn without highlight), 1 the
-        agent's cell with empty hands, then what minigrid's `Grid.render_tile` draws (floats,
-        which its `Grid.render` stores in a uint8 image)."""
-        cached = self._tiles_of.get(tile_size)
-        if cached is not None:
-            return cached
+    def _atlas(self, tile_size: int) -> dict:
+        """The tiles drawn at this size: 0 an occluded cell (emptied by process_vis, drawn
+        without highlight), 1 the agent's cell with empty hands, then what minigrid's
+        `Grid.render_tile` draws (floats, which its `Grid.render` stores in a uint8 image)."""
         atlas = self._atlases.get(tile_size)
         if atlas is None:
             fixed = [
@@ -212,6 +205,15 @@ class FirstPersonView:
                 "tile": {},  # packed encoding -> its tile, highlighted
                 "agent": {},  # the carried object's packed encoding -> the agent's tile
             }
+        return atlas
+
+    def _tile_index(self, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
+        """Per known code (in sorted order) the index of its highlighted tile, and the tiles
+        stacked."""
+        cached = self._tiles_of.get(tile_size)
+        if cached is not None:
+            return cached
+        atlas = self._atlas(tile_size)
         for code in self._codes.tolist():
             if code not in atlas["tile"]:
                 drawn = Grid.render_tile(self._object(code), highlight=True, tile_size=tile_size)
@@ -221,8 +223,10 @@ class FirstPersonView:
         cached = self._tiles_of[tile_size] = (index, np.stack(atlas["tiles"]))
         return cached
 
-    def _agent_tile(self, carried: int, tile_size: int) -> int:
-        atlas = self._atlases[tile_size]
+    def _agent_tile(self, carried: int | None, tile_size: int) -> int:
+        if carried is None:
+            return 1
+        atlas = self._atlas(tile_size)
         tile = atlas["agent"].get(carried)
         if tile is None:
             drawn = Grid.render_tile(
@@ -235,15 +239,14 @@ class FirstPersonView:
 
     def image(self, tile_size: int = 8) -> np.ndarray:
         """The view as `MiniGridEnv.get_pov_render(tile_size)` draws it."""
-        seen, place, vis = self.visible()
+        window, carried = self.window()
+        _, place, vis = self._visible(window, carried)
         size = self.size
-        tile_of, _ = self._tile_index(tile_size)
-        index = np.where(vis, tile_of[place], 0)
         # the agent's cell shows what it carries (gen_obs_grid), under the agent, facing up
-        carried = int(seen[self._agent_cell])
-        agent = 1 if carried == NOTHING else self._agent_tile(carried, tile_size)
+        agent = self._agent_tile(carried, tile_size)
+        tile_of, stack = self._tile_index(tile_size)
+        index = np.where(vis, tile_of[place], 0)
         index[self._agent_cell] = agent
-        _, stack = self._tile_index(tile_size)
         tiles = stack[index.reshape(size, size)]  # [i, j, row, col]
         # -> image[j * tile + row, i * tile + col]
         return tiles.transpose(1, 2, 0, 3, 4).reshape(size * tile_size, size * tile_size, 3)

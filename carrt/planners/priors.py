@@ -147,7 +147,6 @@ class ClonedPrior:
         self._view: dict[bytes, list[float]] = {}
         self.hits = self.shared_hits = self.misses = 0
         self.inference_s = 0.0
-        self.lookups = 0
 
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
