@@ -12,13 +12,17 @@ same with a few numpy operations over what the Simulator already knows:
 - the window is cut out of that array and rotated as minigrid rotates it, so that equal
   first-person windows on any map give equal signatures;
 - occlusion is minigrid's `Grid.process_vis`, run over the window's see-behind pattern and
-  cached by that pattern;
-- the image is gathered from an atlas of tiles that minigrid's own `Grid.render_tile` drew, so
-  that it is the same image, pixel for pixel (tests/test_view.py checks it against
-  `get_pov_render`).
+  cached by that pattern, for every map of the process;
+- the signature is what `gen_obs_grid` gives, and the image a function of it alone: the tiles
+  it names (`TileAtlas.ids`) gathered from an atlas that minigrid's own `Grid.render_tile`
+  drew, so that it is the same image, pixel for pixel (tests/test_view.py checks it against
+  `get_pov_render`). A network that reads tiles (carrt.bc.inference) takes the tile numbers
+  and never needs the image.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from minigrid.core.grid import Grid
@@ -34,6 +38,11 @@ NOTHING = -2
 def _pack(encoding) -> int:
     kind, color, state = (int(v) for v in encoding)
     return kind << 16 | color << 8 | state
+
+
+# see-behind pattern (a view size's worth of bools, as bytes) -> what is visible: the same
+# pattern gives the same visibility on every map, so the process keeps one table
+_VISIBILITY: dict[bytes, np.ndarray] = {}
 
 
 def process_vis(see_behind: list[list[bool]], size: int) -> np.ndarray:
@@ -98,11 +107,7 @@ class FirstPersonView:
         self._see_behind: dict[int, bool] = {}
         self._codes = np.zeros(0, np.int64)
         self._see = np.zeros(0, bool)
-        self._vis: dict[bytes, np.ndarray] = {}  # see-behind pattern -> visibility
         self._signatures: dict[bytes, bytes] = {}  # window and carried object -> signature
-        self._objects: dict[int, WorldObj | None] = {}
-        self._atlases: dict[int, dict] = {}  # per tile size: the tiles drawn
-        self._tiles_of: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -135,27 +140,19 @@ class FirstPersonView:
                 carried = kind_color[slot] | (code & 0xFF)
         return window, carried
 
-    def _object(self, packed: int) -> WorldObj | None:
-        if packed not in self._objects:
-            kind, color, state = packed >> 16, (packed >> 8) & 0xFF, packed & 0xFF
-            self._objects[packed] = None if kind == EMPTY else WorldObj.decode(kind, color, state)
-        return self._objects[packed]
-
     def _learn(self, codes: np.ndarray) -> None:
         """Note whether each encoding not met before lets the agent see behind it."""
         for code in np.setdiff1d(codes, self._codes).tolist():
-            obj = self._object(code)
+            obj = _object(code)
             self._see_behind[code] = obj is None or bool(obj.see_behind())
         known = sorted(self._see_behind)
         self._codes = np.array(known, np.int64)
         self._see = np.array([self._see_behind[c] for c in known], bool)
-        self._tiles_of = {}  # the atlases' indexes follow the sorted codes: rebuilt on use
 
-    def _visible(self, window: np.ndarray, carried: int | None):
+    def _visible(self, window: np.ndarray, carried: int | None) -> np.ndarray:
         """What `gen_obs_grid` gives, as packed encodings flat in the order [i * size + j]:
         occluded cells emptied (OCCLUDED), the agent's cell holding what it carries (or
-        NOTHING); with where each window cell's encoding sits in the sorted known codes, and
-        the visibility mask."""
+        NOTHING)."""
         size = self.size
         codes = self._codes
         place = np.searchsorted(codes, window)
@@ -167,12 +164,13 @@ class FirstPersonView:
         else:
             see = self._see[place]
             key = see.tobytes()
-            vis = self._vis.get(key)
+            vis = _VISIBILITY.get(key)
             if vis is None:
-                vis = self._vis[key] = process_vis(see.reshape(size, size).tolist(), size).ravel()
+                vis = process_vis(see.reshape(size, size).tolist(), size).ravel()
+                _VISIBILITY[key] = vis
         seen = np.where(vis, window, OCCLUDED)
         seen[self._agent_cell] = NOTHING if carried is None else carried
-        return seen, place, vis
+        return seen
 
     def signature(self) -> bytes:
         """Equal signatures give equal images, on any map, and different ones different images:
@@ -183,70 +181,129 @@ class FirstPersonView:
         raw = window.tobytes() + (b"" if carried is None else carried.to_bytes(3, "big"))
         signature = self._signatures.get(raw)
         if signature is None:
-            seen, _, _ = self._visible(window, carried)
+            seen = self._visible(window, carried)
             signature = seen.tobytes() + (b"s" if self.see_through_walls else b"o")
             self._signatures[raw] = signature
         return signature
 
     # -- the image -------------------------------------------------------------------------------
 
-    def _atlas(self, tile_size: int) -> dict:
-        """The tiles drawn at this size: 0 an occluded cell (emptied by process_vis, drawn
-        without highlight), 1 the agent's cell with empty hands, then what minigrid's
-        `Grid.render_tile` draws (floats, which its `Grid.render` stores in a uint8 image)."""
-        atlas = self._atlases.get(tile_size)
-        if atlas is None:
-            fixed = [
-                Grid.render_tile(None, highlight=False, tile_size=tile_size),
-                Grid.render_tile(None, agent_dir=3, highlight=True, tile_size=tile_size),
-            ]
-            atlas = self._atlases[tile_size] = {
-                "tiles": [np.asarray(t).astype(np.uint8) for t in fixed],
-                "tile": {},  # packed encoding -> its tile, highlighted
-                "agent": {},  # the carried object's packed encoding -> the agent's tile
-            }
-        return atlas
-
-    def _tile_index(self, tile_size: int) -> tuple[np.ndarray, np.ndarray]:
-        """Per known code (in sorted order) the index of its highlighted tile, and the tiles
-        stacked."""
-        cached = self._tiles_of.get(tile_size)
-        if cached is not None:
-            return cached
-        atlas = self._atlas(tile_size)
-        for code in self._codes.tolist():
-            if code not in atlas["tile"]:
-                drawn = Grid.render_tile(self._object(code), highlight=True, tile_size=tile_size)
-                atlas["tile"][code] = len(atlas["tiles"])
-                atlas["tiles"].append(np.asarray(drawn).astype(np.uint8))
-        index = np.array([atlas["tile"][c] for c in self._codes.tolist()], np.intp)
-        cached = self._tiles_of[tile_size] = (index, np.stack(atlas["tiles"]))
-        return cached
-
-    def _agent_tile(self, carried: int | None, tile_size: int) -> int:
-        if carried is None:
-            return 1
-        atlas = self._atlas(tile_size)
-        tile = atlas["agent"].get(carried)
-        if tile is None:
-            drawn = Grid.render_tile(
-                self._object(carried), agent_dir=3, highlight=True, tile_size=tile_size
-            )
-            tile = atlas["agent"][carried] = len(atlas["tiles"])
-            atlas["tiles"].append(np.asarray(drawn).astype(np.uint8))
-            self._tiles_of.pop(tile_size, None)
-        return tile
-
     def image(self, tile_size: int = 8) -> np.ndarray:
         """The view as `MiniGridEnv.get_pov_render(tile_size)` draws it."""
-        window, carried = self.window()
-        _, place, vis = self._visible(window, carried)
-        size = self.size
+        return image_of(self.signature(), tile_size)
+
+
+def view_size(signature: bytes) -> int:
+    """The view's side in cells."""
+    return math.isqrt((len(signature) - 1) // 8)
+
+
+def seen_of(signature: bytes) -> np.ndarray:
+    """The packed encodings a signature holds, flat in the order [i * size + j]."""
+    return np.frombuffer(signature, dtype=np.int64, count=(len(signature) - 1) // 8)
+
+
+class TileAtlas:
+    """Every tile drawn at one tile size, on any map, numbered in the order first met: 0 an
+    occluded cell (emptied by process_vis, drawn without highlight), 1 the agent's cell with
+    empty hands, then what minigrid's `Grid.render_tile` draws for each visible encoding
+    (highlighted) and for the agent over each carried object. Tiles are floats in minigrid,
+    which its `Grid.render` stores in a uint8 image; they are kept as that uint8.
+
+    A view is then a (size, size) grid of tile numbers, a function of its signature alone, and
+    its image the tiles that grid names. The numbering is shared by all maps of the process, so
+    that a table over tile numbers (the cloned policy's first layer, carrt.bc.inference) holds
+    on every map.
+    """
+
+    def __init__(self, tile_size: int):
+        self.tile_size = tile_size
+        self.tiles = [
+            _draw(None, highlight=False, tile_size=tile_size),
+            _draw(None, agent_dir=3, highlight=True, tile_size=tile_size),
+        ]
+        self._codes = np.array([OCCLUDED], np.int64)  # sorted encodings with a tile ...
+        self._ids = np.array([0], np.intp)  # ... and their tiles
+        self._agent: dict[int, int] = {NOTHING: 1}  # the carried object's encoding -> tile
+        self._stack: np.ndarray | None = None
+
+    def _add(self, tile: np.ndarray) -> int:
+        self.tiles.append(tile)
+        self._stack = None
+        return len(self.tiles) - 1
+
+    def _learn(self, codes: np.ndarray) -> None:
+        learned = dict(zip(self._codes.tolist(), self._ids.tolist(), strict=True))
+        for code in np.setdiff1d(codes, self._codes).tolist():
+            learned[code] = self._add(
+                _draw(_object(code), highlight=True, tile_size=self.tile_size)
+            )
+        order = sorted(learned)
+        self._codes = np.array(order, np.int64)
+        self._ids = np.array([learned[c] for c in order], np.intp)
+
+    def ids(self, signature: bytes) -> np.ndarray:
+        """The view's tile numbers, (size, size) in the image's order [row j, column i]."""
+        seen = seen_of(signature).copy()
+        size = view_size(signature)
+        agent_cell = (size // 2) * size + size - 1
+        carried = int(seen[agent_cell])
+        seen[agent_cell] = OCCLUDED  # its tile is the agent's, below
+        codes = self._codes
+        place = np.searchsorted(codes, seen)
+        if place.max() >= len(codes) or (codes[place] != seen).any():
+            self._learn(seen)
+            codes = self._codes
+            place = np.searchsorted(codes, seen)
+        ids = self._ids[place]
         # the agent's cell shows what it carries (gen_obs_grid), under the agent, facing up
-        agent = self._agent_tile(carried, tile_size)
-        tile_of, stack = self._tile_index(tile_size)
-        index = np.where(vis, tile_of[place], 0)
-        index[self._agent_cell] = agent
-        tiles = stack[index.reshape(size, size)]  # [i, j, row, col]
+        agent = self._agent.get(carried)
+        if agent is None:
+            drawn = _draw(_object(carried), agent_dir=3, highlight=True, tile_size=self.tile_size)
+            agent = self._agent[carried] = self._add(drawn)
+        ids[agent_cell] = agent
+        return ids.reshape(size, size).T
+
+    def stack(self) -> np.ndarray:
+        """All tiles, (n, tile, tile, 3) uint8, indexed by tile number."""
+        if self._stack is None or len(self._stack) != len(self.tiles):
+            self._stack = np.stack(self.tiles)
+        return self._stack
+
+    def image(self, signature: bytes) -> np.ndarray:
+        ids = self.ids(signature)
+        size, tile = len(ids), self.tile_size
+        tiles = self.stack()[ids]  # [j, i, row, col]
         # -> image[j * tile + row, i * tile + col]
-        return tiles.transpose(1, 2, 0, 3, 4).reshape(size * tile_size, size * tile_size, 3)
+        return tiles.transpose(0, 2, 1, 3, 4).reshape(size * tile, size * tile, 3)
+
+
+_ATLASES: dict[int, TileAtlas] = {}
+
+
+def atlas(tile_size: int = 8) -> TileAtlas:
+    """The process's atlas at this tile size."""
+    found = _ATLASES.get(tile_size)
+    if found is None:
+        found = _ATLASES[tile_size] = TileAtlas(tile_size)
+    return found
+
+
+def image_of(signature: bytes, tile_size: int = 8) -> np.ndarray:
+    """The image of the view a signature stands for, as `get_pov_render(tile_size)` draws it."""
+    return atlas(tile_size).image(signature)
+
+
+def _draw(obj, **kwargs) -> np.ndarray:
+    return np.asarray(Grid.render_tile(obj, **kwargs)).astype(np.uint8)
+
+
+_OBJECTS: dict[int, WorldObj | None] = {}
+
+
+def _object(packed: int) -> WorldObj | None:
+    """The object a packed encoding stands for (None for an empty cell)."""
+    if packed not in _OBJECTS:
+        kind, color, state = packed >> 16, (packed >> 8) & 0xFF, packed & 0xFF
+        _OBJECTS[packed] = None if kind == EMPTY else WorldObj.decode(kind, color, state)
+    return _OBJECTS[packed]

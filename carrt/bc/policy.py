@@ -11,7 +11,9 @@ from threadpoolctl import threadpool_limits
 from torch import nn
 
 from carrt.bc.inference import compile_network
+from carrt.bc.model import VIEW_SHAPE
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
+from carrt.view import view_size
 
 
 class ClonedPolicy:
@@ -20,17 +22,22 @@ class ClonedPolicy:
     The network only ever sees a view; the cache is keyed by whatever determines that view (the
     caller's key), so each distinct view goes through the network once.
 
-    Views go through the network one at a time, in numpy (`carrt.bc.inference`: ~4x cheaper
-    than torch for one view of the paper's network), so that a view's probabilities depend on
-    the view alone. A network that the numpy form does not cover runs in torch, also one view
-    at a time.
+    Views go through the network one at a time, in numpy (`carrt.bc.inference`, several
+    times cheaper than torch for one view of the paper's network), so that a view's
+    probabilities depend on the view alone. A view asked for by its signature
+    (`of_signature`) goes in as its grid of tiles when the network's first layer reads tiles,
+    and otherwise as its image. A network that the numpy form does not cover runs in torch,
+    also one view at a time.
     """
 
     def __init__(self, model: nn.Module, meta: dict[str, Any] | None = None):
         self.model = model.eval()
         self.meta = meta or {}
         self.network = compile_network(self.model)
-        self.meta["engine"] = "torch" if self.network is None else "numpy"
+        if self.network is None:
+            self.meta["engine"] = "torch"
+        else:
+            self.meta["engine"] = "numpy, by tile" if self.network.reads_tiles else "numpy"
         self.cache: dict[Any, Any] = {}
 
     def probabilities(self, views: np.ndarray) -> np.ndarray:
@@ -41,6 +48,22 @@ class ClonedPolicy:
         with torch.inference_mode():
             rows = [self.model(torch.from_numpy(view[None]))[0] for view in views]
             return torch.softmax(torch.stack(rows).double(), dim=1).numpy()
+
+    def of_signature(self, signature: bytes) -> list[float]:
+        """Uncached: the probabilities of the view a `Simulator.view_signature` stands for."""
+        from carrt.bc.inference import softmax
+        from carrt.view import atlas
+
+        size, height = view_size(signature), VIEW_SHAPE[0]
+        if height % size:
+            raise ValueError(
+                f"a view of {size}x{size} cells (the env's agent_view_size={size}): the policy "
+                f"reads {height}x{height}-pixel views, 7x7 cells of 8 pixels"
+            )
+        tiles = atlas(height // size)
+        if self.network is not None and self.network.reads_tiles:
+            return softmax(self.network.logits_of_tiles(tiles.ids(signature), tiles.tiles))
+        return self.probabilities(tiles.image(signature)[None])[0].tolist()
 
 
 # One policy per checkpoint and process: a sweep worker runs many jobs, and the policy's cache of

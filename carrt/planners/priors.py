@@ -154,12 +154,12 @@ class ClonedPrior:
         cum = self._view.get(signature)
         if cum is None:
             cum = self.policy.cache.get(signature)
-            if cum is None:  # a view the network has not seen: render it and ask
+            if cum is None:  # a view the network has not seen: ask it
                 self.misses += 1
                 start = time.perf_counter()
-                probs = self.policy.probabilities(self.sim.first_person_view()[None])[0]
+                probs = self.policy.of_signature(signature)
                 self.inference_s += time.perf_counter() - start
-                cum = list(accumulate(probs.tolist()))
+                cum = list(accumulate(probs))
                 cum[-1] = 1.0
                 self.policy.cache[signature] = cum
             else:
