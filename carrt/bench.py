@@ -255,14 +255,17 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
 
 def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     """What one view costs CA-RRT, against one weighted-RRT iteration, measured side by side:
-    its signature (which keys the caches), its image, and the cloned network on it: in numpy
-    as CA-RRT runs it, and in torch (one view, and per view in a batch of 32), one thread."""
+    its signature (which keys the caches); the cloned network on it as CA-RRT runs it (numpy,
+    from the signature's tile numbers, softmax included); and, for comparison, its image and the
+    network on the image: in numpy, and in torch (one view, and per view in a batch of 32), one
+    thread."""
     import hydra
     import torch
     from threadpoolctl import threadpool_limits
 
     from carrt.bc import PaperCNN
-    from carrt.bc.inference import compile_network
+    from carrt.bc.inference import compile_network, softmax
+    from carrt.view import atlas, kinds_of
 
     torch.set_num_threads(1)
     threadpool_limits(1, user_api="blas")
@@ -285,6 +288,14 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
             sim.restore(states[i % len(states)])
             sim.first_person_view()
 
+    signatures = list(dict.fromkeys(sim.view_signature() for _ in states if not sim.restore(_)))
+    tiles = atlas(8)
+
+    def from_signature(n: int) -> None:  # distinct views, as the cache misses meet them
+        for i in range(n):
+            kinds = kinds_of(signatures[i % len(signatures)])
+            softmax(engine.logits_of_tiles(kinds, tiles.tiles))
+
     def numpy_network(n: int) -> None:
         for _ in range(n):
             engine.probabilities(view)
@@ -306,8 +317,9 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
         {
             "weighted RRT iteration": (rrt_iteration, 20000),
             "view signature": (signature, 2000),
+            "network from the signature": (from_signature, 500),
             "render a view (tile 8)": (render, 1000),
-            "network, numpy, one view": (numpy_network, 500),
+            "network, numpy, on the image": (numpy_network, 500),
             "network, torch, one view": (network, 200),
             "network, torch, per view in 32": (network_batched, 640),
         },
@@ -317,6 +329,8 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     print(f"\n== what a view costs, on {env_id}, one core ==")
     for name, sec in t.items():
         print(f"  {name:31s} {sec * 1e6:9.1f} us   {sec / base:7.1f}x a weighted RRT iteration")
+    print(f"  ({len(signatures)} distinct views in {len(states)} states; a view new to CA-RRT's")
+    print("   policy costs its signature and the network from the signature)")
 
 
 def bench_rollouts(instances: int = 12) -> None:

@@ -206,6 +206,45 @@ def test_cached_and_uncached_probabilities_are_identical(policy):
     assert checked == len(walk)
 
 
+def test_a_view_by_its_tiles_is_the_view_by_its_image(policy):
+    """CA-RRT asks by signature, and the network's first layer then reads the view's tile kinds
+    instead of its image: the same probabilities, bit for bit, as the image gives, on maps the
+    policy never saw."""
+    assert policy.network.reads_tiles and policy.meta["engine"] == "numpy, by tile"
+    checked = 0
+    for env_id, instance in ((DUAL, 5), ("CARRT/CascadingLockDoor-v0", 2)):
+        sim = Simulator.make(env_id, instance)
+        rng = np.random.default_rng(instance)
+        for action in rng.integers(0, 6, size=80):
+            sim.step(int(action))
+            by_tiles = policy.of_signature(sim.view_signature())
+            by_image = policy.probabilities(sim.first_person_view()[None])[0].tolist()
+            assert by_tiles == by_image
+            checked += 1
+    assert checked == 160
+
+
+def test_a_network_over_pixels_is_asked_through_the_image():
+    """A first layer that does not read whole tiles (3 x 3, stride 2) gets the image, drawn
+    from the signature: the same as the simulator's own image gives."""
+    from carrt.bc.policy import ClonedPolicy
+
+    torch.manual_seed(0)
+    pixels = ClonedPolicy(PaperCNN(kernels=(3, 3), strides=(2, 2)))
+    assert not pixels.network.reads_tiles and pixels.meta["engine"] == "numpy"
+    sim = Simulator.make(DUAL, 4)
+    for action in (2, 2, 0, 2, 5, 2):
+        sim.step(action)
+        expected = pixels.probabilities(sim.first_person_view()[None])[0].tolist()
+        assert pixels.of_signature(sim.view_signature()) == expected
+
+
+def test_a_view_of_another_size_is_refused_naming_it(policy):
+    sim = Simulator.make(DUAL, 0, agent_view_size=5)
+    with pytest.raises(ValueError, match="agent_view_size=5.*56x56"):
+        policy.of_signature(sim.view_signature())
+
+
 # -- smoothing ------------------------------------------------------------------------------------
 
 

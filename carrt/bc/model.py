@@ -31,6 +31,7 @@ import torch
 from torch import nn
 
 VIEW_SHAPE = (56, 56, 3)
+TILE_SIZE = 8  # minigrid's pixels per cell in that view: 7 x 7 cells
 N_ACTIONS = 7
 
 

@@ -10,10 +10,10 @@ import torch
 from threadpoolctl import threadpool_limits
 from torch import nn
 
-from carrt.bc.inference import compile_network
-from carrt.bc.model import VIEW_SHAPE
+from carrt.bc.inference import compile_network, softmax
+from carrt.bc.model import TILE_SIZE, VIEW_SHAPE
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
-from carrt.view import view_size
+from carrt.view import atlas, kinds_of, view_size
 
 
 class ClonedPolicy:
@@ -51,18 +51,16 @@ class ClonedPolicy:
 
     def of_signature(self, signature: bytes) -> list[float]:
         """Uncached: the probabilities of the view a `Simulator.view_signature` stands for."""
-        from carrt.bc.inference import softmax
-        from carrt.view import atlas
-
-        size, height = view_size(signature), VIEW_SHAPE[0]
-        if height % size:
+        size = view_size(signature)
+        if size * TILE_SIZE != VIEW_SHAPE[0]:
             raise ValueError(
                 f"a view of {size}x{size} cells (the env's agent_view_size={size}): the policy "
-                f"reads {height}x{height}-pixel views, 7x7 cells of 8 pixels"
+                f"reads {VIEW_SHAPE[0]}x{VIEW_SHAPE[1]} views, "
+                f"{VIEW_SHAPE[0] // TILE_SIZE}x{VIEW_SHAPE[0] // TILE_SIZE} cells of {TILE_SIZE} px"
             )
-        tiles = atlas(height // size)
+        tiles = atlas(TILE_SIZE)
         if self.network is not None and self.network.reads_tiles:
-            return softmax(self.network.logits_of_tiles(tiles.ids(signature), tiles.tiles))
+            return softmax(self.network.logits_of_tiles(kinds_of(signature), tiles.tiles))
         return self.probabilities(tiles.image(signature)[None])[0].tolist()
 
 
