@@ -201,12 +201,14 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
 
     Both run the full budget (no stop at saturation), so the ratio is the cost of an iteration,
     seeding included. Three states of the policy's view cache:
-    "cold", the first run of a process, every view new to the policy; "warm", a second map in
-    the same process; "sweep", the mean of the next ten maps, as a sweep worker runs them.
-    Weighted RRT runs between every two CA-RRT runs, so that drift hits both alike.
+    "cold", the first run of a process, every view new to the policy (and every occlusion
+    pattern new to the process); "warm", a second map in the same process; "sweep", the mean of
+    the next ten maps, as a sweep worker runs them. Weighted RRT runs between every two CA-RRT
+    runs, so that drift hits both alike. Drawing the tiles, once per process, is timed apart.
     """
     import hydra
 
+    from carrt import view
     from carrt.bc import policy as policy_module
 
     def timed(planner, instance: int, rng_seed: int):
@@ -225,7 +227,8 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     walls: dict[str, list[float]] = {"weighted_rrt": [], "cold": [], "warm": [], "sweep": []}
     misses: dict[str, list[int]] = {"cold": [], "warm": [], "sweep": []}
     for s in seeds:
-        ca.prior.policy.cache.clear()  # a new process: nothing known
+        ca.prior.policy.forget()  # a new process: nothing known
+        view.forget()
         maps = [("cold", s), ("warm", s + 100)] + [("sweep", s + 200 + 10 * k) for k in range(10)]
         sweep_wall = sweep_weighted = 0.0
         for name, instance in maps:
@@ -251,6 +254,15 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
             f"{statistics.median(ratios[name]):5.2f}x weighted RRT   "
             f"{statistics.median(misses[name]):5.0f} views through the network"
         )
+    view.forget(tiles=True)
+    start = time.perf_counter()
+    kinds = len(view.atlas(8).tiles)
+    drawing = time.perf_counter() - start
+    print(
+        f"  and once per process, before its first view: drawing the {kinds} kinds of tile "
+        f"met, {drawing * 1e3:.0f} ms ({drawing / statistics.median(walls['weighted_rrt']):.2f} "
+        "weighted-RRT runs)"
+    )
 
 
 def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:

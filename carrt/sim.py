@@ -279,8 +279,8 @@ class Simulator:
         return self.fpv.image(tile_size)
 
     def view_signature(self) -> bytes:
-        """What determines `first_person_view` exactly: the rotated window's object encodings,
-        the carried object (minigrid draws it at the agent's cell) and whether walls occlude.
+        """What determines `first_person_view` exactly: the kind of tile each cell of the view
+        shows (an object seen, an occluded cell, the agent over what it carries), as bytes.
         Equal signatures give equal images on any instance, so a cache keyed by it is shared
         across maps."""
         return self.fpv.signature()

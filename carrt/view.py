@@ -14,8 +14,8 @@ same with a few numpy operations over what the Simulator already knows:
   the state's codes;
 - the window is cut out of that array and rotated as minigrid rotates it, so that equal
   first-person windows on any map give equal signatures;
-- occlusion is minigrid's `Grid.process_vis`, run over the window's see-behind pattern and
-  cached by that pattern, for every map of the process;
+- occlusion is minigrid's `Grid.process_vis`, run on rows of bits over the window's
+  see-behind pattern (`visible_rows`) and cached by that pattern, for every map of the process;
 - the signature is the view's grid of tile kinds, and the image a function of it alone: the
   tiles it names, drawn once per kind by minigrid's own `Grid.render_tile` (`TileAtlas`), so
   that it is the same image, pixel for pixel (tests/test_view.py checks it against
@@ -91,6 +91,36 @@ def process_vis(see_behind: list[list[bool]], size: int) -> np.ndarray:
     return np.array(mask, dtype=bool)
 
 
+def visible_rows(see: list[int], size: int) -> list[int]:
+    """`process_vis` on rows of bits, ~4x faster: see[j] has bit i set where cell (i, j) lets
+    the agent see behind it, and the result has it set where the cell is visible.
+
+    minigrid's two loops over a row spread visibility right, then left, from each visible cell
+    one sees behind to its neighbour, and mark that cell and its neighbour in the row above. A
+    pass is the closure of one shift of the row's bits, reached in as many shifts as the longest
+    run it crosses."""
+    full = (1 << size) - 1
+    rightward, leftward = full >> 1, full & ~1  # cells with a neighbour on that side
+    mask = [0] * size
+    mask[size - 1] = 1 << (size // 2)  # the agent
+    for j in range(size - 1, -1, -1):
+        m, s_right, s_left = mask[j], see[j] & rightward, see[j] & leftward
+        t = m & s_right
+        while m | (t << 1) != m:
+            m |= t << 1
+            t = m & s_right
+        up = t | (t << 1)
+        t = m & s_left
+        while m | (t >> 1) != m:
+            m |= t >> 1
+            t = m & s_left
+        up |= t | (t >> 1)
+        mask[j] = m
+        if j:
+            mask[j - 1] |= up
+    return mask
+
+
 class FirstPersonView:
     """Signatures and images of the Simulator's current view.
 
@@ -135,6 +165,7 @@ class FirstPersonView:
         # per object slot: its type and colour, packed (they never change; the state is in the code)
         self._kind_color = [_pack(obj.encode()) & ~0xFF for obj in sim._objs]
         self._agent_cell = (size - 1) * size + size // 2
+        self._bits = 1 << np.arange(size, dtype=np.int64)  # a row's cells -> its bits
         # a mutable object's packed encoding -> its kind and whether the agent sees behind it
         self._objects: dict[int, tuple[int, int]] = {}
         self._signatures: dict[tuple, bytes] = {}  # what decides the window -> signature
@@ -193,9 +224,10 @@ class FirstPersonView:
             key = window[1].tobytes()
             hidden = _HIDDEN.get(key)
             if hidden is None:
-                size = self.size
-                see = (window[1] != 0).reshape(size, size).T.tolist()  # indexed [i][j]
-                hidden = _HIDDEN[key] = np.flatnonzero(~process_vis(see, size).T.ravel())
+                size, bits = self.size, self._bits
+                rows = visible_rows((window[1].reshape(size, size) @ bits).tolist(), size)
+                visible = (np.array(rows)[:, None] >> np.arange(size)) & 1  # [j, i]
+                hidden = _HIDDEN[key] = np.flatnonzero(visible.ravel() == 0)
             seen[hidden] = OCCLUDED_KIND
         seen[self._agent_cell] = agent_kind(carried)
         return seen
@@ -293,6 +325,15 @@ class TileAtlas:
 
 
 _ATLASES: dict[int, TileAtlas] = {}
+
+
+def forget(tiles: bool = False) -> None:
+    """Empty the process's tables of occlusion patterns, and with `tiles` its drawn tiles (and
+    minigrid's own cache of them), as in a new process (the benchmark's cold runs)."""
+    _HIDDEN.clear()
+    if tiles:
+        _ATLASES.clear()
+        Grid.tile_cache.clear()
 
 
 def atlas(tile_size: int = 8) -> TileAtlas:

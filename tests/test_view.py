@@ -15,7 +15,7 @@ from carrt.bc import PaperCNN
 from carrt.bc.inference import compile_network
 from carrt.envs import PAPER_ENVS
 from carrt.sim import Simulator
-from carrt.view import process_vis
+from carrt.view import process_vis, visible_rows
 
 STOCK = [
     "MiniGrid-DoorKey-8x8-v0",
@@ -97,6 +97,21 @@ def test_process_vis_is_minigrids():
             grid.set(int(i), int(j), Wall())
         expected = grid.process_vis((3, 6))
         assert np.array_equal(process_vis((~walls).tolist(), 7), expected)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    size=st.sampled_from([3, 5, 7, 9]),
+    seed=st.integers(0, 2**32 - 1),
+    density=st.floats(0.0, 1.0),
+)
+def test_visibility_on_rows_of_bits_is_process_vis(size, seed, density):
+    """The signature's occlusion (`visible_rows`, on bits) is the straight port of minigrid's
+    loops, which the test above holds to minigrid."""
+    see = np.random.default_rng(seed).random((size, size)) < density  # [i, j]
+    rows = visible_rows([sum(1 << i for i in range(size) if see[i, j]) for j in range(size)], size)
+    got = np.array([[(rows[j] >> i) & 1 for j in range(size)] for i in range(size)], dtype=bool)
+    assert np.array_equal(got, process_vis(see.tolist(), size))
 
 
 # -- the network in numpy ------------------------------------------------------------------------

@@ -3,15 +3,24 @@
 CA-RRT asks for the probabilities of one view at a time, inside its loop (a node's are needed
 when it is expanded). torch spends ~30-50 us of fixed cost on each operation of so small a
 network, which is most of the cost of a view; numpy does the same arithmetic with about a
-microsecond of overhead per operation. `compile_network` reads the trained torch modules, and
-`NumpyNetwork` runs them, activations held as (height x width, channels) rows: a convolution
-gathers whole rows (one cell's channels) into its patches, which is several times cheaper than
-gathering single numbers, and takes one matrix product.
+microsecond of overhead per operation, so what costs is the number of operations.
+`compile_network` reads the trained torch modules into `NumpyNetwork`, which spends three or
+four a layer:
+
+- A map of activations is held as rows, one per cell (height x width, row-major) with its
+  channels, plus a column of ones and a last row of zeros. A convolution gathers whole rows
+  into its patches by an index computed once (padding reads the zero row), and takes one
+  matrix product straight into the next layer's rows. The ones column carries the bias
+  (through the weights of the kernel's centre, which always reads a real cell) and renews
+  itself (a weight of 1 from it to it), so that no layer adds a bias or copies into a padded
+  buffer. ReLU works in place (the ones stay one, the zeros zero).
+- A fully connected layer reads the flattened rows (or the previous layer's outputs and a 1)
+  with weights laid out to match, torch's (channel, height, width) order included.
 
 A first convolution whose kernel is its stride, unpadded, reads each k x k tile of the image on
 its own (`_TileConv`): the paper's network as we shape it reads one 8 x 8 map cell per output.
 Its output at a cell is then a function of that cell's tile alone, and is computed once per
-tile ever met. A view that comes as a grid of tile numbers (`carrt.view.TileAtlas`, from its
+tile ever met. A view that comes as its grid of tile kinds (`carrt.view.kinds_of`, from its
 signature) skips both its image and that convolution; an image is cut into its tiles and takes
 the same per-tile rows, so the two give the same numbers, bit for bit.
 
@@ -31,105 +40,63 @@ from torch import nn
 from carrt.bc.model import ResidualBlock
 
 
-def _rows_of(weight: np.ndarray) -> np.ndarray:
-    """torch's (out, in, k, k) weight as (k * k * in, out), rows ordered (ky, kx, in) as the
-    patches are laid out."""
-    return weight.transpose(2, 3, 1, 0).reshape(-1, weight.shape[0])
+def _rows_buffer(cells: int, channels: int) -> np.ndarray:
+    """A map's activations: a row per cell, its channels and a 1; then a row of zeros."""
+    buffer = np.zeros((cells + 1, channels + 1), np.float32)
+    buffer[:cells, channels] = 1.0
+    return buffer
+
+
+def _geometry(conv: nn.Conv2d) -> tuple[int, int, int]:
+    (k, _), (s, _), (p, _) = conv.kernel_size, conv.stride, conv.padding
+    return k, s, p
 
 
 class _Conv:
-    """A convolution over (h, w, c) activations as one matrix product: whole cells (rows of c
-    channels) are gathered into patches by an index computed once, from a padded buffer whose
-    border stays zero."""
+    """A convolution from one map's rows to the next's, as one matrix product."""
 
-    def __init__(self, conv: nn.Conv2d, in_shape: tuple[int, int, int], scale: float = 1.0):
-        (k, _), (s, _), (p, _) = conv.kernel_size, conv.stride, conv.padding
-        weight = conv.weight.detach().double().numpy() * scale
-        self.weight = np.ascontiguousarray(_rows_of(weight), dtype=np.float32)
-        self.bias = conv.bias.detach().numpy().astype(np.float32)
+    def __init__(
+        self,
+        conv: nn.Conv2d,
+        in_shape: tuple[int, int, int],
+        scale: float = 1.0,
+        renew_ones: bool = True,
+    ):
+        k, s, p = _geometry(conv)
         h, w, c = in_shape
-        hp, wp = h + 2 * p, w + 2 * p
-        oh, ow = (hp - k) // s + 1, (wp - k) // s + 1
-        self.pad, self.channels = p, c
-        self.padded = np.zeros((hp, wp, c), np.float32) if p else None
+        weight = conv.weight.detach().double().numpy() * scale  # (out, in, k, k)
+        out = weight.shape[0]
+        oh, ow = (h + 2 * p - k) // s + 1, (w + 2 * p - k) // s + 1
+        # the patch of output cell (oy, ox): input rows (oy s + ky - p, ox s + kx - p), the zero
+        # row (h w) where that falls outside the map
         oy, ox, ky, kx = np.ix_(np.arange(oh), np.arange(ow), np.arange(k), np.arange(k))
-        self.cells = ((oy * s + ky) * wp + (ox * s + kx)).reshape(-1)
-        self.patch_shape = (oh * ow, k * k * c)
-        self.out_shape = (oh, ow, weight.shape[0])
-        # numpy broadcasts a bias row ~5x slower than it adds a whole array: spelled out
-        self.bias = np.ascontiguousarray(np.broadcast_to(self.bias, (oh * ow, len(self.bias))))
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        if self.padded is not None:
-            p = self.pad
-            self.padded[p:-p, p:-p] = x
-            x = self.padded
-        patches = x.reshape(-1, self.channels).take(self.cells, axis=0).reshape(self.patch_shape)
-        if patches.dtype != np.float32:
-            patches = patches.astype(np.float32)
-        out = patches @ self.weight
-        out += self.bias
-        return out.reshape(self.out_shape)
-
-
-class _TileConv:
-    """A first convolution with kernel = stride = k, unpadded, over a uint8 image of k x k
-    tiles: each tile's output row (ReLU included when the network applies one next) computed
-    once, one tile at a time and in float64, then kept in float32 by tile content and by atlas
-    tile number."""
-
-    def __init__(self, conv: nn.Conv2d, in_shape: tuple[int, int, int], relu: bool):
-        (k, _), weight = conv.kernel_size, conv.weight.detach().double().numpy()
-        h, w, c = in_shape
-        self.k, self.channels, self.relu = k, c, relu
-        self.weight = _rows_of(weight) / 255.0  # torch divides the uint8 view by 255
-        self.bias = conv.bias.detach().double().numpy()
-        self.out_shape = (h // k, w // k, weight.shape[0])
-        self._by_content: dict[bytes, np.ndarray] = {}
-        self._table = np.zeros((0, weight.shape[0]), np.float32)  # per atlas tile number
+        y, x = oy * s + ky - p, ox * s + kx - p
+        inside = (y >= 0) & (y < h) & (x >= 0) & (x < w)
+        self.cells = np.where(inside, y * w + x, h * w).reshape(-1)
+        # weights (k, k, in + 1, out + 1), rows ordered (ky, kx, in) as the patches are laid out;
+        # the centre tap (p, p) reads a real cell for every output, so its ones carry the bias
+        full = np.zeros((k, k, c + 1, out + 1))
+        full[:, :, :c, :out] = weight.transpose(2, 3, 1, 0)
+        full[p, p, c, :out] = conv.bias.detach().double().numpy()
+        if renew_ones:  # a residual's second convolution leaves the ones to its input's
+            full[p, p, c, out] = 1.0
+        self.weight = np.ascontiguousarray(full.reshape(-1, out + 1), dtype=np.float32)
+        self.patch_shape = (oh * ow, k * k * (c + 1))
+        self.out_shape = (oh, ow, out)
+        self.out = _rows_buffer(oh * ow, out)
+        self._rows = self.out[: oh * ow]
 
     @staticmethod
-    def fits(conv: nn.Conv2d, in_shape: tuple[int, int, int]) -> bool:
-        (k, _), (s, _), (p, _) = conv.kernel_size, conv.stride, conv.padding
-        return k == s and p == 0 and in_shape[0] % k == 0 and in_shape[1] % k == 0
+    def fits(conv: nn.Conv2d) -> bool:
+        """Whether the kernel's centre reads a real cell for every output (no padding beyond
+        "same")."""
+        k, _, p = _geometry(conv)
+        return 2 * p <= k - 1
 
-    def row(self, tile: np.ndarray) -> np.ndarray:
-        key = tile.tobytes()
-        found = self._by_content.get(key)
-        if found is None:
-            out = tile.reshape(1, -1).astype(np.float64) @ self.weight + self.bias
-            found = out[0].astype(np.float32)
-            if self.relu:
-                np.maximum(found, 0, out=found)
-            self._by_content[key] = found
-        return found
-
-    def __call__(self, image: np.ndarray) -> np.ndarray:
-        (oh, ow, _), k, c = self.out_shape, self.k, self.channels
-        tiles = image.reshape(oh, k, ow, k, c).transpose(0, 2, 1, 3, 4).reshape(-1, k, k, c)
-        return np.stack([self.row(t) for t in tiles]).reshape(self.out_shape)
-
-    def from_tiles(self, ids: np.ndarray, tiles: list[np.ndarray]) -> np.ndarray:
-        """The output for a view given as tile numbers into `tiles` (an atlas's)."""
-        if len(self._table) < len(tiles):
-            new = [self.row(t) for t in tiles[len(self._table) :]]
-            self._table = np.concatenate([self._table, np.stack(new)])
-        return self._table.take(ids.reshape(-1), axis=0).reshape(self.out_shape)
-
-
-class _Linear:
-    def __init__(self, linear: nn.Linear, columns: np.ndarray | None = None):
-        weight = linear.weight.detach().numpy()
-        if columns is not None:  # inputs flattened in another order than torch's
-            weight = weight[:, columns]
-        self.weight = np.ascontiguousarray(weight.T, dtype=np.float32)
-        self.bias = linear.bias.detach().numpy().astype(np.float32)
-        self.out_shape = self.bias.shape
-
-    def __call__(self, x: np.ndarray) -> np.ndarray:
-        out = np.dot(x, self.weight)  # one view: a vector, which np.dot takes fastest
-        out += self.bias
-        return out
+    def __call__(self, rows: np.ndarray) -> np.ndarray:
+        patches = rows.take(self.cells, axis=0).reshape(self.patch_shape)
+        np.matmul(patches, self.weight, out=self._rows)
+        return self.out
 
 
 class _ReLU:
@@ -146,14 +113,107 @@ class _ReLU:
 class _Residual:
     def __init__(self, block: ResidualBlock, in_shape: tuple[int, int, int]):
         self.conv1 = _Conv(block.conv1, in_shape)
-        self.conv2 = _Conv(block.conv2, self.conv1.out_shape)
-        self.relu = _ReLU(self.conv2.out_shape)
-        self.out_shape = self.conv2.out_shape
+        self.conv2 = _Conv(block.conv2, self.conv1.out_shape, renew_ones=False)
+        self.relu = _ReLU(self.conv2.out.shape)
+        self.out, self.out_shape = self.conv2.out, self.conv2.out_shape
+
+    def __call__(self, rows: np.ndarray) -> np.ndarray:
+        out = self.conv2(self.relu(self.conv1(rows)))
+        out += rows  # the input's ones restore the ones column
+        return self.relu(out)
+
+
+class _Linear:
+    """A fully connected layer over a vector that ends in a 1 (the bias's input), giving one
+    that does too unless it is the last layer. `layout`, for the first one after the maps: the
+    flattened rows' torch input index per position (-1 the ones, -2 the zero row)."""
+
+    def __init__(self, linear: nn.Linear, layout: np.ndarray | None, last: bool):
+        weight = linear.weight.detach().double().numpy()  # (out, in)
+        bias = linear.bias.detach().double().numpy()
+        out = weight.shape[0]
+        if layout is None:
+            layout = np.append(np.arange(weight.shape[1]), -1)
+        full = np.zeros((len(layout), out + (0 if last else 1)))
+        real = layout >= 0
+        full[real, :out] = weight[:, layout[real]].T
+        ones = int(np.flatnonzero(layout == -1)[0])  # one 1 carries the bias
+        full[ones, :out] = bias
+        if not last:
+            full[ones, out] = 1.0
+        self.weight = np.ascontiguousarray(full, dtype=np.float32)
+        self.out_shape = (full.shape[1],)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        out = self.conv2(self.relu(self.conv1(x)))
-        out += x
-        return self.relu(out)
+        return np.dot(x, self.weight)  # one view: a vector, which np.dot takes fastest
+
+
+class _TileConv:
+    """A first convolution with kernel = stride = k, unpadded, over a uint8 image of k x k
+    tiles: each tile's output row (ReLU included when the network applies one next, and the
+    ones column) computed once, one tile at a time and in float64, then kept in float32 by tile
+    content and by tile kind."""
+
+    def __init__(self, conv: nn.Conv2d, in_shape: tuple[int, int, int], relu: bool):
+        k, _, _ = _geometry(conv)
+        weight = conv.weight.detach().double().numpy()
+        h, w, c = in_shape
+        self.k, self.channels, self.relu = k, c, relu
+        self.weight = weight.transpose(2, 3, 1, 0).reshape(-1, weight.shape[0]) / 255.0
+        self.bias = conv.bias.detach().double().numpy()  # torch divides the view by 255: above
+        self.out_shape = (h // k, w // k, weight.shape[0])
+        self.out = _rows_buffer(h // k * (w // k), weight.shape[0])
+        self._rows = self.out[:-1]
+        self._by_content: dict[bytes, np.ndarray] = {}
+        self._table = np.zeros((0, weight.shape[0] + 1), np.float32)  # per tile kind
+
+    @staticmethod
+    def fits(conv: nn.Conv2d, in_shape: tuple[int, int, int]) -> bool:
+        k, s, p = _geometry(conv)
+        return k == s and p == 0 and in_shape[0] % k == 0 and in_shape[1] % k == 0
+
+    def row(self, tile: np.ndarray) -> np.ndarray:
+        key = tile.tobytes()
+        found = self._by_content.get(key)
+        if found is None:
+            out = (tile.reshape(1, -1).astype(np.float64) @ self.weight + self.bias)[0]
+            found = np.append(out.astype(np.float32), np.float32(1.0))
+            if self.relu:
+                np.maximum(found, 0, out=found)
+            self._by_content[key] = found
+        return found
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        (oh, ow, _), k, c = self.out_shape, self.k, self.channels
+        tiles = image.reshape(oh, k, ow, k, c).transpose(0, 2, 1, 3, 4).reshape(-1, k, k, c)
+        self._rows[:] = [self.row(t) for t in tiles]
+        return self.out
+
+    def forget(self) -> None:
+        self._by_content.clear()
+        self._table = self._table[:0]
+
+    def from_tiles(self, kinds: np.ndarray, tiles: list[np.ndarray]) -> np.ndarray:
+        """The output for a view given as tile kinds, indexes into `tiles` (an atlas's)."""
+        if len(self._table) < len(tiles):
+            new = [self.row(t) for t in tiles[len(self._table) :]]
+            self._table = np.concatenate([self._table, np.stack(new)])
+        self._table.take(kinds.reshape(-1), axis=0, out=self._rows)
+        return self.out
+
+
+class _ImageRows:
+    """A uint8 image as the first convolution's input rows."""
+
+    def __init__(self, shape: tuple[int, int, int]):
+        h, w, c = shape
+        self.out = _rows_buffer(h * w, c)
+        self._rows = self.out[: h * w, :c]
+        self.channels = c
+
+    def __call__(self, image: np.ndarray) -> np.ndarray:
+        self._rows[:] = image.reshape(-1, self.channels)
+        return self.out
 
 
 def softmax(logits: np.ndarray) -> list[float]:
@@ -166,8 +226,8 @@ def softmax(logits: np.ndarray) -> list[float]:
 
 
 class NumpyNetwork:
-    """A compiled network: one (H, W, 3) uint8 view, or its grid of tile numbers when the
-    first layer reads tiles (`reads_tiles`), -> its logits, float32."""
+    """A compiled network: one (H, W, 3) uint8 view, or its grid of tile kinds when the first
+    layer reads tiles (`reads_tiles`), -> its logits, float32."""
 
     def __init__(self, first, layers: list, view_shape: tuple[int, int, int]):
         self.first, self.layers, self.view_shape = first, layers, view_shape
@@ -176,15 +236,15 @@ class NumpyNetwork:
     def _rest(self, x: np.ndarray) -> np.ndarray:
         for layer in self.layers:
             x = layer(x)
-        return x
+        return x.copy()  # the layers' buffers are reused by the next view
 
     def logits(self, view: np.ndarray) -> np.ndarray:
         if view.shape != self.view_shape:
             raise ValueError(f"a view of shape {view.shape}: the network reads {self.view_shape}")
         return self._rest(self.first(view))
 
-    def logits_of_tiles(self, ids: np.ndarray, tiles: list[np.ndarray]) -> np.ndarray:
-        return self._rest(self.first.from_tiles(ids, tiles))
+    def logits_of_tiles(self, kinds: np.ndarray, tiles: list[np.ndarray]) -> np.ndarray:
+        return self._rest(self.first.from_tiles(kinds, tiles))
 
     def probabilities(self, view: np.ndarray) -> np.ndarray:
         """Softmax of the logits, float64, as `ClonedPolicy.probabilities` gives them."""
@@ -194,12 +254,21 @@ class NumpyNetwork:
 SUPPORTED = (nn.Conv2d, nn.ReLU, ResidualBlock, nn.Flatten, nn.Dropout, nn.Linear)
 
 
+def _layout(shape: tuple[int, int, int]) -> np.ndarray:
+    """Per position of a map's flattened rows, torch's flattened (channel, y, x) index; -1 for
+    the ones column, -2 for the zero row."""
+    h, w, c = shape
+    layout = np.full((h * w + 1, c + 1), -2)
+    layout[: h * w, c] = -1
+    cell = np.arange(h * w)[:, None]
+    layout[: h * w, :c] = np.arange(c)[None, :] * (h * w) + cell
+    return layout.reshape(-1)
+
+
 def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | None:
     """The numpy form of `model` (a PaperCNN, or any network of `features` and `head`
     sequences of the SUPPORTED layers), or None when it holds anything else: the caller then
     runs torch."""
-    import torch
-
     modules = []
     for part in ("features", "head"):
         seq = getattr(model, part, None)
@@ -208,8 +277,10 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
         modules.extend(seq)
     if not all(isinstance(m, SUPPORTED) for m in modules) or not isinstance(modules[0], nn.Conv2d):
         return None
-    for m in modules:
-        if isinstance(m, nn.Conv2d) and (
+    convs = [m for m in modules if isinstance(m, nn.Conv2d)]
+    convs += [c for m in modules if isinstance(m, ResidualBlock) for c in (m.conv1, m.conv2)]
+    for m in convs:
+        if (
             m.groups != 1
             or m.dilation != (1, 1)
             or m.padding_mode != "zeros"
@@ -218,40 +289,42 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
             or len({*m.stride}) != 1
             or not isinstance(m.padding, tuple)
             or len({*m.padding}) != 1
+            or not _Conv.fits(m)
         ):
             return None
-    # the feature map's shape, to flatten it in torch's (channel, height, width) order
-    with torch.no_grad():
-        h, w, c = view_shape
-        shape = model.features(torch.zeros(1, c, h, w)).shape[1:]
-    channels, height, width = shape
-    # our flattened index (y, x, ch) -> torch's (ch, y, x)
-    columns = np.arange(channels * height * width).reshape(channels, height, width)
-    columns = columns.transpose(1, 2, 0).reshape(-1)
+    linears = [i for i, m in enumerate(modules) if isinstance(m, nn.Linear)]
+    if not linears or not isinstance(modules[-1], nn.Linear):
+        return None
     head, *modules = modules
     if _TileConv.fits(head, view_shape):
         relu = bool(modules) and isinstance(modules[0], nn.ReLU)
         first = _TileConv(head, view_shape, relu)
+        layers: list = []
         if relu:
             modules = modules[1:]
     else:
-        first = _Conv(head, view_shape, scale=1 / 255.0)
-    layers: list = []
-    flattened, x_shape = False, first.out_shape
+        first = _ImageRows(view_shape)
+        layers = [_Conv(head, view_shape, scale=1 / 255.0)]
+    shape = first.out_shape if not layers else layers[0].out_shape  # the map's (h, w, c)
+    array = (first if not layers else layers[0]).out.shape  # what the layers hand on
+    flat, last = None, modules[-1]
     for m in modules:
         if isinstance(m, nn.Conv2d):
-            layers.append(_Conv(m, x_shape))
-            x_shape = layers[-1].out_shape
+            layers.append(_Conv(m, shape))
         elif isinstance(m, ResidualBlock):
-            layers.append(_Residual(m, x_shape))
-            x_shape = layers[-1].out_shape
+            layers.append(_Residual(m, shape))
         elif isinstance(m, nn.ReLU):
-            layers.append(_ReLU(x_shape))
+            layers.append(_ReLU(array))
         elif isinstance(m, nn.Flatten):
+            flat = _layout(shape)
             layers.append(np.ravel)
-            x_shape = (int(np.prod(x_shape)),)
+            array = (flat.size,)
         elif isinstance(m, nn.Linear):
-            layers.append(_Linear(m, None if flattened else columns))
-            x_shape, flattened = layers[-1].out_shape, True
+            if flat is None:
+                return None  # a fully connected layer over an unflattened map
+            layers.append(_Linear(m, flat if isinstance(flat, np.ndarray) else None, m is last))
+            array, flat = layers[-1].out_shape, True
+        if isinstance(m, nn.Conv2d | ResidualBlock):
+            shape, array = layers[-1].out_shape, layers[-1].out.shape
         # dropout: the identity at inference
     return NumpyNetwork(first, layers, view_shape)

@@ -40,6 +40,12 @@ class ClonedPolicy:
             self.meta["engine"] = "numpy, by tile" if self.network.reads_tiles else "numpy"
         self.cache: dict[Any, Any] = {}
 
+    def forget(self) -> None:
+        """Know no view, as when just loaded: its cache, and the first layer's rows per tile."""
+        self.cache.clear()
+        if self.network is not None and self.network.reads_tiles:
+            self.network.first.forget()
+
     def probabilities(self, views: np.ndarray) -> np.ndarray:
         """Uncached: (N, 56, 56, 3) uint8 views -> (N, 7) probabilities (float64)."""
         views = np.ascontiguousarray(views)
