@@ -224,6 +224,21 @@ def test_a_view_by_its_tiles_is_the_view_by_its_image(policy):
     assert checked == 160
 
 
+def test_a_policy_that_forgets_answers_the_same(policy):
+    """`forget` (the benchmark's cold start) empties the cache and the first layer's table of
+    tiles; what is computed again is what was computed before."""
+    sim = Simulator.make(DUAL, 6)
+    signatures = []
+    for action in (2, 2, 1, 2, 2, 5, 2, 0, 2):
+        sim.step(action)
+        signatures.append(sim.view_signature())
+    before = [policy.of_signature(s) for s in signatures]
+    policy.cache["x"] = [1.0]
+    policy.forget()
+    assert policy.cache == {} and len(policy.network.first._table) == 0
+    assert [policy.of_signature(s) for s in signatures] == before
+
+
 def test_a_network_over_pixels_is_asked_through_the_image():
     """A first layer that does not read whole tiles (3 x 3, stride 2) gets the image, drawn
     from the signature: the same as the simulator's own image gives."""
