@@ -16,6 +16,7 @@ from itertools import accumulate
 from carrt.sim import N_ACTIONS, State
 
 ACTION_NAMES = ("left", "right", "forward", "pickup", "drop", "toggle", "done")
+assert N_ACTIONS == len(ACTION_NAMES) == 7  # LaplaceSmoothing.draw is unrolled over them
 
 
 def cumulative(weights: Sequence[float], name: str = "weights") -> list[float]:
@@ -104,10 +105,21 @@ class LaplaceSmoothing:
         if self.cutoff is not None and alpha >= self.cutoff:
             return None
         v = u * (raw_cum[-1] + alpha * N_ACTIONS)
-        k, last = 0, N_ACTIONS - 1
-        while k < last and raw_cum[k] + alpha * (k + 1) <= v:
-            k += 1
-        return k
+        # unrolled over minigrid's seven actions: a loop's own bookkeeping was a quarter of a
+        # draw's time (0.28 -> 0.21 us, a one-off probe), and a draw runs every iteration
+        if raw_cum[0] + alpha > v:
+            return 0
+        if raw_cum[1] + alpha * 2 > v:
+            return 1
+        if raw_cum[2] + alpha * 3 > v:
+            return 2
+        if raw_cum[3] + alpha * 4 > v:
+            return 3
+        if raw_cum[4] + alpha * 5 > v:
+            return 4
+        if raw_cum[5] + alpha * 6 > v:
+            return 5
+        return 6
 
 
 class NoSmoothing:
@@ -143,6 +155,7 @@ class ClonedPrior:
 
     def start(self, problem) -> None:
         self.sim = problem.sim
+        self._signature = problem.sim.fpv.signature  # = sim.view_signature, one call fewer
         self._node: dict[int, list[float]] = {}
         self._view: dict[bytes, list[float]] = {}
         self.hits = self.shared_hits = self.misses = 0
@@ -150,7 +163,7 @@ class ClonedPrior:
 
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
-        signature = self.sim.view_signature()
+        signature = self._signature()
         cum = self._view.get(signature)
         if cum is None:
             cum = self.policy.cache.get(signature)
