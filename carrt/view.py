@@ -266,9 +266,12 @@ class FirstPersonView:
         return image_of(self.signature(), tile_size)
 
 
+_KIND_BYTES = np.dtype(KIND_DTYPE).itemsize
+
+
 def view_size(signature: bytes) -> int:
     """The view's side in cells."""
-    return math.isqrt(len(signature) // np.dtype(KIND_DTYPE).itemsize)
+    return math.isqrt(len(signature) // _KIND_BYTES)
 
 
 def kinds_of(signature: bytes) -> np.ndarray:

@@ -13,7 +13,7 @@ from torch import nn
 from carrt.bc.inference import compile_network, softmax
 from carrt.bc.model import TILE_SIZE, VIEW_SHAPE
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
-from carrt.view import atlas, kinds_of, view_size
+from carrt.view import KIND_DTYPE, atlas, kinds_of, view_size
 
 
 class ClonedPolicy:
@@ -57,17 +57,21 @@ class ClonedPolicy:
 
     def of_signature(self, signature: bytes) -> list[float]:
         """Uncached: the probabilities of the view a `Simulator.view_signature` stands for."""
-        size = view_size(signature)
-        if size * TILE_SIZE != VIEW_SHAPE[0]:
+        if len(signature) != SIGNATURE_BYTES:
+            size = view_size(signature)
             raise ValueError(
                 f"a view of {size}x{size} cells (the env's agent_view_size={size}): the policy "
-                f"reads {VIEW_SHAPE[0]}x{VIEW_SHAPE[1]} views, "
-                f"{VIEW_SHAPE[0] // TILE_SIZE}x{VIEW_SHAPE[0] // TILE_SIZE} cells of {TILE_SIZE} px"
+                f"reads {VIEW_SHAPE[0]}x{VIEW_SHAPE[1]} views, {CELLS}x{CELLS} cells of "
+                f"{TILE_SIZE} px"
             )
         tiles = atlas(TILE_SIZE)
         if self.network is not None and self.network.reads_tiles:
             return softmax(self.network.logits_of_tiles(kinds_of(signature), tiles.tiles))
         return self.probabilities(tiles.image(signature)[None])[0].tolist()
+
+
+CELLS = VIEW_SHAPE[0] // TILE_SIZE  # the view's side in cells: 7
+SIGNATURE_BYTES = CELLS * CELLS * np.dtype(KIND_DTYPE).itemsize
 
 
 # One policy per checkpoint and process: a sweep worker runs many jobs, and the policy's cache of
