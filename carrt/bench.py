@@ -300,7 +300,11 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
             sim.restore(states[i % len(states)])
             sim.first_person_view()
 
-    signatures = list(dict.fromkeys(sim.view_signature() for _ in states if not sim.restore(_)))
+    signatures = []
+    for state in states:
+        sim.restore(state)
+        signatures.append(sim.view_signature())
+    signatures = list(dict.fromkeys(signatures))  # distinct, in order met
     tiles = atlas(8)
 
     def from_signature(n: int) -> None:  # distinct views, as the cache misses meet them

@@ -92,8 +92,9 @@ def process_vis(see_behind: list[list[bool]], size: int) -> np.ndarray:
 
 
 def visible_rows(see: list[int], size: int) -> list[int]:
-    """`process_vis` on rows of bits, ~4x faster: see[j] has bit i set where cell (i, j) lets
-    the agent see behind it, and the result has it set where the cell is visible.
+    """`process_vis` on rows of bits, a few integer operations a row instead of a Python step a
+    cell: see[j] has bit i set where cell (i, j) lets the agent see behind it, and the result
+    has it set where the cell is visible.
 
     minigrid's two loops over a row spread visibility right, then left, from each visible cell
     one sees behind to its neighbour, and mark that cell and its neighbour in the row above. A
@@ -183,30 +184,33 @@ class FirstPersonView:
             return x - size + 1, y - size // 2
         return x - size // 2, y - size + 1
 
-    def window(self) -> tuple[np.ndarray, int | None]:
-        """The rotated window in the image's order (the cell under the agent as it is in the
-        world): row 0 the kinds the cells show when visible, row 1 whether the agent sees
-        behind them; and the carried object's packed encoding (None when the hands are
-        empty)."""
-        sim, size, pad = self.sim, self.size, self._pad
-        d = sim._d
-        x0, y0 = self._corner(sim._x, sim._y, d)
-        corner = (x0 + pad) * self._padded_height + (y0 + pad)
-        window = self._background.take(corner + self._offsets[d], axis=1)
-        carried = None
-        width, place, kind_color = sim.width, self._rotated[d], self._kind_color
-        for slot, code in enumerate(sim._codes):
+    def _in_sight(self, x0: int, y0: int, d: int) -> tuple[list[tuple[int, int]], int | None]:
+        """The mutable objects in the window whose top-left cell is (x0, y0), facing d: each
+        one's place in the image's order and packed encoding; and the carried object's packed
+        encoding (None when the hands are empty)."""
+        size, width, place = self.size, self.sim.width, self._rotated[d]
+        kind_color = self._kind_color
+        seen, carried = [], None
+        for slot, code in enumerate(self.sim._codes):
             loc = code >> 8
             if loc >= 2:
                 u, v = (loc - 2) % width - x0, (loc - 2) // width - y0
                 if 0 <= u < size and 0 <= v < size:
-                    kind, see = self._object_cell(kind_color[slot] | (code & 0xFF))
-                    cell = place[u * size + v]
-                    window[0, cell] = kind
-                    window[1, cell] = see
+                    seen.append((place[u * size + v], kind_color[slot] | (code & 0xFF)))
             elif loc == 1:
                 carried = kind_color[slot] | (code & 0xFF)
-        return window, carried
+        return seen, carried
+
+    def window(self, x0: int, y0: int, d: int, objects: list[tuple[int, int]]) -> np.ndarray:
+        """The rotated window in the image's order (the cell under the agent as it is in the
+        world), the `_in_sight` objects laid over it: row 0 the kinds the cells show when
+        visible, row 1 whether the agent sees behind them."""
+        pad = self._pad
+        corner = (x0 + pad) * self._padded_height + (y0 + pad)
+        window = self._background.take(corner + self._offsets[d], axis=1)
+        for cell, packed in objects:
+            window[0, cell], window[1, cell] = self._object_cell(packed)
+        return window
 
     def _object_cell(self, packed: int) -> tuple[int, int]:
         found = self._objects.get(packed)
@@ -237,25 +241,18 @@ class FirstPersonView:
         images, on any map, and different ones different images (what `gen_obs_grid` gives:
         the rotated window, occluded cells emptied, the carried object at the agent's cell)."""
         # What decides the window on this map: where the agent stands and faces, and which
-        # objects are in the window or in its hands, each with its code (its place and state).
+        # objects are in the window or in its hands, each where it is and in what state.
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
-        sim, size, width = self.sim, self.size, self.sim.width
+        sim = self.sim
         x, y, d = sim._x, sim._y, sim._d
         x0, y0 = self._corner(x, y, d)
-        key = [x, y, d]
-        for slot, code in enumerate(sim._codes):
-            loc = code >> 8
-            if loc >= 2:
-                u, v = (loc - 2) % width - x0, (loc - 2) // width - y0
-                if 0 <= u < size and 0 <= v < size:
-                    key.append(slot << 32 | code)
-            elif loc == 1:
-                key.append(slot << 32 | code)
-        key = tuple(key)
+        objects, carried = self._in_sight(x0, y0, d)
+        key = (x, y, d, carried, *objects)
         signature = self._signatures.get(key)
         if signature is None:
-            signature = self._visible(*self.window()).tobytes()
+            window = self.window(x0, y0, d, objects)
+            signature = self._visible(window, carried).tobytes()
             self._signatures[key] = signature
         return signature
 

@@ -292,8 +292,7 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
             or not _Conv.fits(m)
         ):
             return None
-    linears = [i for i, m in enumerate(modules) if isinstance(m, nn.Linear)]
-    if not linears or not isinstance(modules[-1], nn.Linear):
+    if not isinstance(modules[-1], nn.Linear):
         return None
     head, *modules = modules
     if _TileConv.fits(head, view_shape):
@@ -305,26 +304,23 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
     else:
         first = _ImageRows(view_shape)
         layers = [_Conv(head, view_shape, scale=1 / 255.0)]
-    shape = first.out_shape if not layers else layers[0].out_shape  # the map's (h, w, c)
-    array = (first if not layers else layers[0]).out.shape  # what the layers hand on
-    flat, last = None, modules[-1]
+    start = layers[0] if layers else first
+    shape, array = start.out_shape, start.out.shape  # the map's (h, w, c); what is handed on
+    layout, flattened, last = None, False, modules[-1]
     for m in modules:
-        if isinstance(m, nn.Conv2d):
-            layers.append(_Conv(m, shape))
-        elif isinstance(m, ResidualBlock):
-            layers.append(_Residual(m, shape))
+        if isinstance(m, nn.Conv2d | ResidualBlock):
+            layers.append((_Conv if isinstance(m, nn.Conv2d) else _Residual)(m, shape))
+            shape, array = layers[-1].out_shape, layers[-1].out.shape
         elif isinstance(m, nn.ReLU):
             layers.append(_ReLU(array))
         elif isinstance(m, nn.Flatten):
-            flat = _layout(shape)
+            layout, flattened = _layout(shape), True
             layers.append(np.ravel)
-            array = (flat.size,)
+            array = (layout.size,)
         elif isinstance(m, nn.Linear):
-            if flat is None:
+            if not flattened:
                 return None  # a fully connected layer over an unflattened map
-            layers.append(_Linear(m, flat if isinstance(flat, np.ndarray) else None, m is last))
-            array, flat = layers[-1].out_shape, True
-        if isinstance(m, nn.Conv2d | ResidualBlock):
-            shape, array = layers[-1].out_shape, layers[-1].out.shape
+            layers.append(_Linear(m, layout, m is last))
+            layout, array = None, layers[-1].out_shape  # the next reads this one's outputs
         # dropout: the identity at inference
     return NumpyNetwork(first, layers, view_shape)

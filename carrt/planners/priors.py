@@ -105,8 +105,8 @@ class LaplaceSmoothing:
         if self.cutoff is not None and alpha >= self.cutoff:
             return None
         v = u * (raw_cum[-1] + alpha * N_ACTIONS)
-        # unrolled over minigrid's seven actions: a loop's own bookkeeping was a quarter of a
-        # draw's time (0.28 -> 0.21 us, a one-off probe), and a draw runs every iteration
+        # unrolled over minigrid's seven actions: a draw runs every iteration, and a loop's
+        # own bookkeeping (its counter and bound) weighed as much as the sums compared
         if raw_cum[0] + alpha > v:
             return 0
         if raw_cum[1] + alpha * 2 > v:
@@ -151,10 +151,8 @@ class ClonedPrior:
         self.smoothing = smoothing
         self.fallback = FixedPrior(fallback)
         self._switch = smoothing.switch_at()
-        self.sim = None
 
     def start(self, problem) -> None:
-        self.sim = problem.sim
         self._signature = problem.sim.fpv.signature  # = sim.view_signature, one call fewer
         self._node: dict[int, list[float]] = {}
         self._view: dict[bytes, list[float]] = {}
