@@ -1,18 +1,26 @@
 """The coverage picture of one run: the map, every found cell tinted by when it was found, and
-every reachable cell that was not found marked."""
+every reachable cell that was not found marked.
+
+A single run draws it into its run dir; a sweep does not (`coverage: auto`), because a
+matplotlib figure costs more than a short run. Draw it for any complete run dir afterwards:
+
+    python -m carrt.coverage RUN_DIR [RUN_DIR ...]
+
+The map is rebuilt from the record's config (its env and instance), so the picture is the
+run's own.
+"""
 
 from __future__ import annotations
 
+import argparse
+import sys
 from pathlib import Path
+from typing import Any
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.colors import Normalize  # noqa: E402
-
-from carrt.records import atomic_write  # noqa: E402
+from carrt import records
+from carrt.records import atomic_write
 
 TILE = 16
 
@@ -26,6 +34,12 @@ def save_coverage(
     title: str,
 ) -> None:
     """Draw the env's current state (its start) with the run's discoveries onto `path`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import Normalize
+
     frame = env.get_full_render(highlight=False, tile_size=TILE)
     height, width = frame.shape[:2]
     cells_w, cells_h = width // TILE, height // TILE
@@ -66,3 +80,52 @@ def save_coverage(
     fig.tight_layout()
     atomic_write(Path(path), lambda tmp: fig.savefig(tmp, format="png", dpi=100))
     plt.close(fig)
+
+
+def draw_run(run_dir: Path, problem, record: dict[str, Any], discoveries) -> Path:
+    """`coverage.png` of a run, from its problem (at its start state) and its discoveries."""
+    problem.sim.restore(problem.start)
+    path = Path(run_dir) / records.COVERAGE
+    save_coverage(
+        path,
+        problem.sim.env,
+        [tuple(int(v) for v in row) for row in discoveries],
+        problem.reachable,
+        max(record["iterations"], 1),
+        f"{record['planner']} on {problem.env_id} #{problem.instance}: "
+        f"{record['positions_found']}/{len(problem.reachable)} in {record['iterations']} "
+        "iterations",
+    )
+    return path
+
+
+def draw_run_dir(run_dir: Path) -> Path:
+    """`coverage.png` of a complete run dir, its map rebuilt from the record's config."""
+    from carrt.run import build_problem
+
+    record = records.read_record(run_dir)
+    if "config" not in record:
+        raise records.RecordError(f"{Path(run_dir) / records.RUN_JSON}: no config to rebuild from")
+    problem = build_problem(record["config"])
+    frame = records.read_discoveries(run_dir)
+    return draw_run(run_dir, problem, record, frame.itertuples(index=False))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m carrt.coverage", description="Draw coverage.png of complete run dirs."
+    )
+    parser.add_argument("run_dirs", nargs="+", type=Path, metavar="RUN_DIR")
+    args = parser.parse_args(argv)
+    status = 0
+    for run_dir in args.run_dirs:
+        try:
+            print(draw_run_dir(run_dir))
+        except (records.RecordError, ValueError, OSError) as e:
+            print(f"carrt.coverage: error: {e}", file=sys.stderr)
+            status = 1
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

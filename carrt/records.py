@@ -15,8 +15,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
-
 SCHEMA = "carrt.run/1"
 SCHEMA_NAME, SCHEMA_VERSION = SCHEMA.split("/")
 RUN_JSON = "run.json"
@@ -70,13 +68,24 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     atomic_write(path, lambda tmp: tmp.write_text(text))
 
 
-def discoveries_frame(rows: list[tuple[int, int, int]]) -> pd.DataFrame:
-    return pd.DataFrame(rows, columns=["iteration", "x", "y"]).astype("int64")
+DISCOVERY_COLUMNS = ("iteration", "x", "y")
+
+
+def discoveries_frame(rows: list[tuple[int, int, int]]):
+    import pandas as pd
+
+    return pd.DataFrame(rows, columns=list(DISCOVERY_COLUMNS)).astype("int64")
 
 
 def write_discoveries(path: Path, rows: list[tuple[int, int, int]]) -> None:
-    frame = discoveries_frame(rows)
-    atomic_write(path, lambda tmp: frame.to_parquet(tmp, index=False))
+    # straight through pyarrow: pandas would add its own cost and metadata to every run
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = np.asarray(rows, dtype=np.int64).reshape(-1, len(DISCOVERY_COLUMNS))
+    frame = pa.table({name: table[:, i] for i, name in enumerate(DISCOVERY_COLUMNS)})
+    atomic_write(path, lambda tmp: pq.write_table(frame, tmp))
 
 
 def read_record(run_dir: Path) -> dict[str, Any]:
@@ -105,5 +114,8 @@ def read_record(run_dir: Path) -> dict[str, Any]:
     return record
 
 
-def read_discoveries(run_dir: Path) -> pd.DataFrame:
+def read_discoveries(run_dir: Path):
+    """The run's discoveries as a pandas DataFrame (iteration, x, y; int64)."""
+    import pandas as pd
+
     return pd.read_parquet(Path(run_dir) / DISCOVERIES)

@@ -2,10 +2,13 @@
 
     python -m carrt.run                                   # the defaults (conf/config.yaml)
     python -m carrt.run planner=rrt env=sideways seed=3
-    python -m carrt.run -m planner=rrt,weighted_rrt env=sideways seed='range(100)'
+    python -m carrt.run planner=rrt,weighted_rrt env=sideways -m seed='range(100)'
 
 Compose, instantiate, run, record: the planner is built from `conf/planner/*.yaml`, the env from
-`conf/env/*.yaml`, and the record is written into Hydra's run dir (see `carrt.records`).
+`conf/env/*.yaml`, and the record is written into Hydra's run dir (see `carrt.records`). A run
+reads its config as the resolved plain container (`resolved`), which is what its record holds
+and its hash covers, so that a sweep's launcher (`carrt.jobs`) can hand a run its config
+without building a DictConfig per job.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import platform
 import resource
 import sys
 import time
+from collections.abc import Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -33,7 +37,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt import records
-from carrt.coverage import save_coverage
+from carrt.cli import hydra_argv
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
 from carrt.sim import Simulator
@@ -43,26 +47,39 @@ PACKAGES = ("carrt", "minigrid", "gymnasium", "numpy", "torch", "hydra-core", "p
 # Independent streams from one seed: the map instance is minigrid's own seeding of `instance`;
 # the planner draws from this spawn of the seed.
 PLANNER_STREAM = 1
+# How a run reports itself does not change it: these keys are not part of its hash.
+UNHASHED = ("progress", "coverage")
+COVERAGE_CHOICES = ("auto", True, False)
 
 
 def planner_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(PLANNER_STREAM,)))
 
 
+_VERSIONS: dict[str, str] = {}  # once per process (a plain dict: launchers pickle `main`)
+
+
 def versions() -> dict[str, str]:
-    out = {"python": platform.python_version()}
-    for name in PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
+    if not _VERSIONS:
+        _VERSIONS["python"] = platform.python_version()
+        for name in PACKAGES:
+            try:
+                _VERSIONS[name] = metadata.version(name)
+            except metadata.PackageNotFoundError:
+                _VERSIONS[name] = "not installed"
+    return dict(_VERSIONS)
 
 
-def config_hash(cfg: DictConfig) -> str:
+def resolved(cfg: DictConfig | Mapping[str, Any]) -> dict[str, Any]:
+    """The run's config as a plain container, every interpolation resolved."""
+    if isinstance(cfg, DictConfig):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return dict(cfg)
+
+
+def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     """Hash of the resolved config: equal hashes <=> the same run."""
-    data = OmegaConf.to_container(cfg, resolve=True)
-    data.pop("progress", None)  # how a run reports itself does not change it
+    data = {k: v for k, v in resolved(cfg).items() if k not in UNHASHED}
     text = json.dumps(data, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -79,33 +96,51 @@ def _non_negative_int(name: str, value: Any) -> int:
     return value
 
 
-def build_problem(cfg: DictConfig) -> Problem:
+# The ground truth of the maps a process has met: the planners of a sweep share a map.
+_REACHABLE: dict[tuple[str, str, int], frozenset[tuple[int, int]]] = {}
+_REACHABLE_KEPT = 64
+
+
+def _reachable(env: gym.Env, env_id: str, kwargs: dict, instance: int) -> frozenset:
+    key = (env_id, json.dumps(kwargs, sort_keys=True, default=str), instance)
+    if key not in _REACHABLE:
+        if len(_REACHABLE) >= _REACHABLE_KEPT:
+            _REACHABLE.pop(next(iter(_REACHABLE)))
+        _REACHABLE[key] = reachable_positions(env)
+    return _REACHABLE[key]
+
+
+def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
     # `__main__` and never runs this module's imports, and the import registers the paper's ids.
     # (import_module, not an import statement, so that no linter takes it for a duplicate.)
     importlib.import_module("carrt.envs")
-    instance = _non_negative_int("instance", cfg.instance)
-    env = gym.make(cfg.env.id, **OmegaConf.to_container(cfg.env.kwargs, resolve=True))
+    cfg = resolved(cfg)
+    instance = _non_negative_int("instance", cfg["instance"])
+    env_id, kwargs = cfg["env"]["id"], cfg["env"]["kwargs"]
+    env = gym.make(env_id, **kwargs)
     env.reset(seed=instance)
     sim = Simulator(env)
-    return Problem(
-        sim=sim, env_id=cfg.env.id, instance=instance, reachable=reachable_positions(env)
-    )
+    reachable = _reachable(env, env_id, kwargs, instance)
+    return Problem(sim=sim, env_id=env_id, instance=instance, reachable=reachable)
 
 
 def explore(
-    cfg: DictConfig, show_progress: bool = False
+    cfg: DictConfig | Mapping[str, Any], show_progress: bool = False
 ) -> tuple[Problem, ExplorationResult, float]:
     """Build the problem and the planner from `cfg` and run it; returns its wall time too."""
-    budget = _positive_int("budget", cfg.budget)
-    seed = _non_negative_int("seed", cfg.seed)
+    cfg = resolved(cfg)
+    budget = _positive_int("budget", cfg["budget"])
+    seed = _non_negative_int("seed", cfg["seed"])
     problem = build_problem(cfg)
-    planner = hydra.utils.instantiate(cfg.planner, _convert_="all")
+    planner = hydra.utils.instantiate(cfg["planner"], _convert_="all")
     bar = None
     if show_progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=budget, unit="it", desc=f"{planner.name} {cfg.env.name}", leave=False)
+        bar = tqdm(
+            total=budget, unit="it", desc=f"{planner.name} {cfg['env']['name']}", leave=False
+        )
 
     def progress(done: int, found: int) -> None:
         bar.n = done
@@ -113,7 +148,10 @@ def explore(
         bar.refresh()
 
     # What exists now (torch, the policy, the problem) lives as long as the run: out of the
-    # collector's sight, a full collection during the run costs milliseconds, not ~0.25 s.
+    # collector's sight, a full collection during the run is cheap. In a worker that runs many
+    # jobs, what the earlier ones left is collected first, so that it is not kept forever.
+    if gc.get_freeze_count():
+        gc.collect()
     gc.freeze()
     start = time.perf_counter()
     try:
@@ -121,7 +159,7 @@ def explore(
             problem,
             planner_rng(seed),
             budget,
-            stop_at_saturation=bool(cfg.stop_at_saturation),
+            stop_at_saturation=bool(cfg["stop_at_saturation"]),
             progress=progress if bar is not None else None,
         )
     finally:
@@ -130,7 +168,9 @@ def explore(
     return problem, result, time.perf_counter() - start
 
 
-def existing_record(cfg: DictConfig, run_dir: Path) -> dict[str, Any] | None:
+def existing_record(
+    cfg: DictConfig | Mapping[str, Any], run_dir: Path, digest: str | None = None
+) -> dict[str, Any] | None:
     """The record of this very run if `run_dir` already holds it complete (resume), else None.
 
     A complete run dir of another config is never overwritten: that is an error.
@@ -138,38 +178,58 @@ def existing_record(cfg: DictConfig, run_dir: Path) -> dict[str, Any] | None:
     if not (run_dir / records.RUN_JSON).exists():
         return None
     record = records.read_record(run_dir)
-    if record["config_hash"] != config_hash(cfg):
+    digest = digest or config_hash(cfg)
+    if record["config_hash"] != digest:
         raise ValueError(
             f"{run_dir} already holds a complete run of another config (config_hash "
-            f"{record['config_hash']}, this one {config_hash(cfg)}); it is left as it is: "
+            f"{record['config_hash']}, this one {digest}); it is left as it is: "
             "choose another hydra.run.dir / hydra.sweep.dir"
         )
     return record
 
 
-def run(cfg: DictConfig, run_dir: Path, show_progress: bool = False) -> dict[str, Any]:
+def draws_coverage(cfg: Mapping[str, Any], multirun: bool) -> bool:
+    """`coverage`: auto (single runs draw coverage.png, sweeps leave it to carrt.coverage)."""
+    choice = cfg.get("coverage", "auto")
+    if choice not in COVERAGE_CHOICES:
+        raise ValueError(
+            f"coverage={choice!r} is not valid: choose auto, true or false "
+            "(auto: a single run draws coverage.png, a sweep does not)"
+        )
+    return not multirun if choice == "auto" else bool(choice)
+
+
+def run(
+    cfg: DictConfig | Mapping[str, Any],
+    run_dir: Path,
+    show_progress: bool = False,
+    multirun: bool = False,
+) -> dict[str, Any]:
     """One exploration run, recorded in `run_dir`; returns the record.
 
     A run whose complete record is already in `run_dir` is not run again (so re-issuing an
     interrupted sweep continues where it stopped); its record is returned with `resumed`.
     """
-    done = existing_record(cfg, run_dir)
+    run_dir = Path(run_dir)
+    cfg = resolved(cfg)
+    digest = config_hash(cfg)
+    done = existing_record(cfg, run_dir, digest)
     if done is not None:
         return {**done, "resumed": True}
+    coverage = draws_coverage(cfg, multirun)
     # temporary files of a job killed mid-write (SIGKILL leaves no chance to remove them)
     for leftover in run_dir.glob(".*.tmp") if run_dir.is_dir() else ():
         leftover.unlink(missing_ok=True)
     problem, result, wall = explore(cfg, show_progress)
-    planner_name = cfg.planner.name
     record = {
         "schema": records.SCHEMA,
         "env_id": problem.env_id,
-        "env": cfg.env.name,
+        "env": cfg["env"]["name"],
         "instance": problem.instance,
-        "planner": planner_name,
-        "seed": cfg.seed,
-        "budget": cfg.budget,
-        "stop_at_saturation": bool(cfg.stop_at_saturation),
+        "planner": cfg["planner"]["name"],
+        "seed": cfg["seed"],
+        "budget": cfg["budget"],
+        "stop_at_saturation": bool(cfg["stop_at_saturation"]),
         "reachable_total": len(problem.reachable),
         "positions_seeded": result.positions_seeded,
         "positions_found": result.positions_found,
@@ -178,32 +238,21 @@ def run(cfg: DictConfig, run_dir: Path, show_progress: bool = False) -> dict[str
         "env_steps": result.env_steps,
         "tree_size": result.tree_size,
         "wall_s": round(wall, 4),
-        # the process's peak so far: in a reused joblib worker it covers its earlier jobs too
+        # the process's peak so far: in a reused worker it covers its earlier jobs too
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
         "versions": versions(),
-        "config_hash": config_hash(cfg),
-        "config": OmegaConf.to_container(cfg, resolve=True),
+        "config_hash": digest,
+        "config": cfg,
         "extras": result.extras,
     }
     run_dir.mkdir(parents=True, exist_ok=True)
     records.write_discoveries(run_dir / records.DISCOVERIES, result.discoveries)
-    save_coverage(
-        run_dir / records.COVERAGE,
-        _start_view(problem),
-        result.discoveries,
-        problem.reachable,
-        max(result.iterations, 1),
-        f"{planner_name} on {problem.env_id} #{problem.instance}: "
-        f"{result.positions_found}/{len(problem.reachable)} in {result.iterations} iterations",
-    )
+    if coverage:
+        from carrt.coverage import draw_run
+
+        draw_run(run_dir, problem, record, result.discoveries)
     records.write_json(run_dir / records.RUN_JSON, record)  # last: marks the dir complete
     return record
-
-
-def _start_view(problem: Problem):
-    """The env at its start state, for drawing the map."""
-    problem.sim.restore(problem.start)
-    return problem.sim.env
 
 
 def summary_line(record: dict[str, Any], run_dir: Path) -> str:
@@ -211,11 +260,12 @@ def summary_line(record: dict[str, Any], run_dir: Path) -> str:
         return f"complete already, not run again: {run_dir / records.RUN_JSON}"
     sat = record["saturated_at"]
     saturated = f"saturated at iteration {sat}" if sat is not None else "not saturated"
+    picture = run_dir / records.COVERAGE
     return (
         f"{record['planner']} on {record['env_id']} instance {record['instance']} seed "
         f"{record['seed']}: {record['positions_found']}/{record['reachable_total']} positions, "
         f"{saturated} (budget {record['budget']}), {record['env_steps']} env steps, "
-        f"{record['wall_s']:.2f} s -> {run_dir / records.COVERAGE}"
+        f"{record['wall_s']:.2f} s -> {picture if picture.exists() else run_dir}"
     )
 
 
@@ -235,7 +285,7 @@ def main(cfg: DictConfig) -> None:
     single = hydra_cfg.mode == RunMode.RUN
     interactive = single and bool(cfg.progress) and sys.stderr.isatty()
     try:
-        record = run(cfg, run_dir, show_progress=interactive)
+        record = run(cfg, run_dir, show_progress=interactive, multirun=not single)
         clear_failure(run_dir)
     except Exception as e:
         if not single:
@@ -260,4 +310,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    sys.argv[1:] = hydra_argv(sys.argv[1:])
     main()

@@ -1,6 +1,6 @@
 # carrt: one exploration run (python -m carrt.run), or a sweep (python -m carrt.run -m ...).
 #   python -m carrt.run planner=rrt env=sideways seed=3
-#   python -m carrt.run -m planner=rrt,weighted_rrt env=sideways seed='range(100)'
+#   python -m carrt.run planner=rrt,weighted_rrt env=sideways -m seed='range(100)'
 defaults:
   - _self_
   - demo: dual_hallway
@@ -9,6 +9,7 @@ defaults:
   - bc: cnn
   - smoothing: laplace
   - override hydra/launcher: local
+  - override hydra/sweeper: carrt
 
 # Picks the map instance (unless `instance` is set) and, through an independent random stream,
 # the planner's randomness.
@@ -33,8 +34,13 @@ stop_at_saturation: true
 hand_weights: [0.15, 0.15, 0.40, 0.10, 0.05, 0.15, 0.0]
 # Where cloned policies are kept (outputs/models/<hash of demo + bc config>.pt)
 models_dir: outputs/models
-# Progress bar in a single run; multirun jobs print their summary line only.
+# Progress bar in a single run; a sweep shows one bar for all its jobs in a terminal, and one
+# summary line per job otherwise.
 progress: true
+# coverage.png in the run dir: auto draws it for a single run and leaves it out of a sweep (a
+# matplotlib figure costs more than a short run; `python -m carrt.coverage RUN_DIR...` draws
+# it afterwards); true or false for always or never. Like `progress`, not part of the hash.
+coverage: auto
 
 # The experiment a run belongs to (experiments/figure/*.yaml set it) and its scale
 # (`make figures SCALE=smoke`); they name the experiment's output dir.

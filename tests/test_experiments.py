@@ -101,7 +101,7 @@ def test_an_interrupted_sweep_resumes(tmp_path):
     lost.unlink()
     second = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=180)
     assert second.returncode == 0, second.stderr[-2000:]
-    assert second.stdout.count("not run again") == 3
+    assert "4 jobs, 3 complete already (not run again), 1 to run" in second.stdout
     assert lost.exists() and len(list(sweep.glob("*/*/run.json"))) == 4
 
 

@@ -49,8 +49,9 @@ def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
     )
 
 
-def check_run_dir(run_dir: Path) -> dict:
-    """A complete run dir: its record, its discoveries, its figure, nothing half-written."""
+def check_run_dir(run_dir: Path, coverage: bool = True) -> dict:
+    """A complete run dir: its record, its discoveries, its figure (a single run's; a sweep's
+    are drawn on demand), nothing half-written."""
     record = json.loads((run_dir / records.RUN_JSON).read_text())
     missing = [k for k in records.REQUIRED_KEYS if k not in record]
     assert not missing, missing
@@ -66,7 +67,9 @@ def check_run_dir(run_dir: Path) -> dict:
     assert not frame.duplicated(["x", "y"]).any()
     assert record["positions_found"] <= record["reachable_total"]
     png = run_dir / records.COVERAGE
-    assert png.read_bytes()[:8] == PNG_MAGIC
+    assert png.exists() == coverage
+    if coverage:
+        assert png.read_bytes()[:8] == PNG_MAGIC
     leftovers = [
         p.name
         for p in run_dir.iterdir()
@@ -199,17 +202,20 @@ def test_joblib_multirun_leaves_complete_run_dirs(tmp_path):
     assert len(run_jsons) == 6, run_jsons
     seen = set()
     for path in run_jsons:
-        record = check_run_dir(path.parent)
+        record = check_run_dir(path.parent, coverage=False)
         seen.add((record["planner"], record["seed"]))
         assert record["instance"] == record["seed"]
         assert record["iterations"] == 300
     hashes = {json.loads(p.read_text())["config_hash"] for p in run_jsons}
     assert len(hashes) == 6
     assert seen == set(itertools.product(["rrt", "weighted_rrt"], [0, 1, 2]))
-    summaries = [line for line in proc.stdout.splitlines() if line.endswith(records.COVERAGE)]
+    # a sweep leaves coverage.png to `python -m carrt.coverage` (coverage=auto)
+    assert not list(sweep.glob("**/" + records.COVERAGE))
+    summaries = [line for line in proc.stdout.splitlines() if " env steps, " in line]
     assert len(summaries) == 6, proc.stdout
     for path in run_jsons:
-        assert any(line.endswith(str(path.parent / records.COVERAGE)) for line in summaries)
+        assert any(line.endswith(f"-> {path.parent}") for line in summaries)
+    assert "sweep " + str(sweep) + ": 6 jobs: 0 complete already, 6 ran, 0 failed" in proc.stdout
 
 
 @pytest.mark.parametrize(

@@ -112,7 +112,9 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
     )
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     # the runs that were complete were not run again; the rest were
-    assert resumed.stdout.count("not run again") == len(done_before)
+    n = len(done_before)
+    assert f"12 jobs, {n} complete already (not run again), {12 - n} to run" in resumed.stdout
+    assert f"12 jobs: {n} complete already, {12 - n} ran, 0 failed" in resumed.stdout
     assert outcome(target) == outcome(reference)
     assert not list(target.glob("**/.*.tmp"))
     frames = [pd.read_parquet(p) for p in target.glob("*/*/" + records.DISCOVERIES)]

@@ -1,6 +1,8 @@
-# The default launcher of multiruns: joblib worker processes, one per core (-1).
-# Another count: hydra.launcher.n_jobs=N. Slurm: hydra/launcher=slurm (see slurm.yaml).
-defaults:
-  - joblib
-
+# The default launcher of multiruns: carrt's own (hydra_plugins/carrt_sweeps). Each group of
+# jobs that differ only in plain values (seed=...) is composed once, complete jobs are skipped
+# before anything is launched, and the rest run in batches in worker processes that stay warm.
+#   hydra.launcher.n_jobs=N   workers (-1: one per core, -2: all but one, ...)
+# Hydra's own launchers give the same records, a compose and a job setup per job:
+# hydra/launcher=basic, joblib, submitit_local.
+_target_: hydra_plugins.carrt_sweeps.launcher.LocalLauncher
 n_jobs: -1

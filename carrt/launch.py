@@ -1,0 +1,208 @@
+"""Dispatching a sweep's jobs: a pool of worker processes here, array tasks on a Slurm cluster.
+
+The launchers (`hydra_plugins.carrt_sweeps`, selected with `hydra/launcher=local|slurm`) hand
+this module a `carrt.jobs.Plan`: every job composed, the complete ones already set aside. What
+runs here is only what is left:
+
+- `run_local`: worker processes that each take batches of jobs (the jobs on one map together)
+  and keep their imports, the cloned policy and its cache of views warm from one job to the
+  next. One worker runs the jobs in this process.
+- `run_submitit`: batches of `runs_per_task` jobs, one batch per task of a submitit job array
+  (Slurm, or local processes to try it), each task running its batch in one process.
+
+Both report each outcome as it arrives through `Progress`: one bar for the whole sweep in a
+terminal, one line per job otherwise (piped, under CI).
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+from carrt import jobs
+from carrt.jobs import Job, Outcome, Plan
+from carrt.sweep import note_failure
+
+PRELOAD = ("carrt.envs", "carrt.planners", "carrt.reach", "carrt.sim", "carrt.records", "yaml")
+# a worker's batch: small enough to keep the workers' loads even and the progress live
+MAX_BATCH = 8
+
+
+def workers_for(n_jobs: int) -> int:
+    """joblib's convention: n > 0 workers, or -1 for every core, -2 for all but one, ..."""
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:
+        raise ValueError(
+            f"hydra.launcher.n_jobs={n_jobs!r} is not valid: choose a positive number of "
+            "workers, or -1 for one per core (-2 for all cores but one, ...)"
+        )
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return n_jobs if n_jobs > 0 else max(1, cores + 1 + n_jobs)
+
+
+class Progress:
+    """What a sweep shows while it runs: a bar in a terminal, one line per job otherwise."""
+
+    def __init__(self, plan: Plan, workers: str, interactive: bool | None = None):
+        self.plan = plan
+        self.ran = 0
+        self.failed = 0
+        if interactive is None:
+            interactive = sys.stderr.isatty() and not os.environ.get("CI")
+        self.bar = None
+        self._say(
+            f"sweep {plan.sweep_dir}: {plan.total} jobs, {len(plan.complete)} complete "
+            f"already (not run again), {len(plan.to_run)} to run on {workers}",
+            sys.stdout,
+        )
+        for outcome in plan.refused:
+            self.report(outcome)
+        if interactive and plan.to_run:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=len(plan.to_run), unit="run", desc="sweep", dynamic_ncols=True)
+
+    @staticmethod
+    def _say(line: str, stream) -> None:
+        # one write of the whole line: it never interleaves with another process's
+        stream.flush()
+        os.write(stream.fileno(), (line + "\n").encode())
+
+    def report(self, outcome: Outcome) -> None:
+        if outcome.status == "failed":
+            self.failed += 1
+            if not outcome.recorded:
+                note_failure(outcome.line)
+            if self.bar is not None:
+                self.bar.write(outcome.line, file=sys.stderr)
+            else:
+                self._say(outcome.line, sys.stderr)
+        else:
+            self.ran += 1
+            if self.bar is None:
+                self._say(outcome.line, sys.stdout)
+        if self.bar is not None:
+            self.bar.update(1)
+            if self.failed:
+                self.bar.set_postfix(failed=self.failed, refresh=False)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        self._say(
+            f"sweep {self.plan.sweep_dir}: {self.plan.total} jobs: {len(self.plan.complete)} "
+            f"complete already, {self.ran} ran, {self.failed} failed",
+            sys.stdout,
+        )
+
+
+def _lost(batch: Sequence[Job], why: str) -> list[Outcome]:
+    """Outcomes of a batch whose process died: what it completed counts, the rest failed."""
+    out = []
+    for job in batch:
+        if jobs.completed(job) is True:
+            out.append(
+                Outcome(job.num, "ran", f"complete (before its process ended): {job.run_dir}")
+            )
+        else:
+            out.append(Outcome(job.num, "failed", f"FAILED {' '.join(job.overrides)}: {why}"))
+    return out
+
+
+def _worker_init() -> None:
+    # Ctrl-C reaches the whole process group: a worker stops at once (a killed job leaves no
+    # record, so the next sweep runs it again) and the sweep's own process reports it
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _context():
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        # the server imports what a run needs once, and each worker starts as a fork of it
+        # (not carrt.run itself: a worker runs the sweep's main module as its own __mp_main__)
+        context.set_forkserver_preload(list(PRELOAD))
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def run_local(plan: Plan, n_jobs: int, interactive: bool | None = None) -> Progress:
+    workers = min(workers_for(n_jobs), max(len(plan.to_run), 1))
+    progress = Progress(plan, f"{workers} worker{'s' if workers > 1 else ''}", interactive)
+    try:
+        if workers == 1:
+            for job in plan.to_run:
+                progress.report(jobs.execute(job))
+        else:
+            size = max(1, min(MAX_BATCH, math.ceil(len(plan.to_run) / (4 * workers))))
+            _pool(jobs.batches(plan.to_run, size), workers, progress.report)
+    finally:
+        progress.close()
+    return progress
+
+
+def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], None]) -> None:
+    pool = ProcessPoolExecutor(workers, mp_context=_context(), initializer=_worker_init)
+    try:
+        pending = {pool.submit(jobs.execute_batch, batch): batch for batch in batches}
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                batch = pending.pop(future)
+                try:
+                    outcomes = future.result()
+                except Exception as e:  # the worker died (killed, out of memory)
+                    outcomes = _lost(batch, f"its worker process ended ({type(e).__name__}: {e})")
+                for outcome in outcomes:
+                    report(outcome)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+
+
+def run_submitit(
+    plan: Plan,
+    *,
+    cluster: str,
+    folder: str,
+    runs_per_task: int,
+    parameters: dict,
+    interactive: bool | None = None,
+    poll_s: float = 1.0,
+) -> Progress:
+    import submitit
+
+    if isinstance(runs_per_task, bool) or not isinstance(runs_per_task, int) or runs_per_task < 1:
+        raise ValueError(
+            f"hydra.launcher.runs_per_task={runs_per_task!r} is not valid: it must be a positive "
+            "integer (the runs each array task runs, one after the other)"
+        )
+    batches = jobs.batches(plan.to_run, runs_per_task)
+    progress = Progress(
+        plan, f"{len(batches)} {cluster} task(s) of <= {runs_per_task}", interactive
+    )
+    try:
+        if batches:
+            executor = submitit.AutoExecutor(folder=folder, cluster=cluster)
+            executor.update_parameters(**parameters)
+            submitted = executor.map_array(jobs.execute_batch, batches)
+            pending = dict(zip(submitted, batches, strict=True))
+            while pending:
+                for task in [t for t in pending if t.done()]:
+                    batch = pending.pop(task)
+                    try:
+                        outcomes = task.result()
+                    except Exception as e:  # the task died: timeout, preemption, memory
+                        outcomes = _lost(batch, f"its {cluster} task ended ({type(e).__name__})")
+                    for outcome in outcomes:
+                        progress.report(outcome)
+                if pending:
+                    time.sleep(poll_s)
+    finally:
+        progress.close()
+    return progress
