@@ -25,13 +25,14 @@ def hydra_argv(argv: Sequence[str]) -> list[str]:
     flags = _flags(get_args_parser())
     overrides: list[str] = []
     options: list[str] = []
+    rest: list[str] = []
     words = list(argv)
     i = 0
     while i < len(words):
         word = words[i]
         i += 1
         if word == "--":  # everything after it is positional, as argparse has it
-            overrides.extend(words[i:])
+            rest = words[i - 1 :]
             break
         name = word.split("=", 1)[0]
         action = flags.get(name) if word.startswith("-") else None
@@ -48,4 +49,4 @@ def hydra_argv(argv: Sequence[str]) -> list[str]:
         elif i < len(words):  # one value, whatever it looks like
             options.append(words[i])
             i += 1
-    return [*overrides, *options]
+    return [*overrides, *options, *rest]

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from omegaconf import OmegaConf
 
 from carrt import records
 
@@ -36,35 +37,61 @@ def sweep(sweep_dir: Path, *overrides: str, launcher: str | None = None, **popen
     return args
 
 
+# what depends on the process and the moment a run ran in, not on its config: times, memory,
+# and which views the policy's cache of the process had met before the run
+MEASURED = ("wall_s", "peak_rss_mb")
+PROCESS_EXTRAS = ("bc_view_cache_misses", "bc_view_cache_shared_hits")
+
+
 def outcome(sweep_dir: Path) -> dict[str, tuple]:
-    """Every complete run under a sweep: its config hash and its discoveries."""
+    """Every complete run under a sweep: its record (measured times aside), its discoveries and
+    the config its .hydra/ says made it."""
     out = {}
     for path in sorted(sweep_dir.glob("*/*/" + records.RUN_JSON)):
         record = json.loads(path.read_text())  # never a partial file
+        record = {k: v for k, v in record.items() if k not in MEASURED}
+        record["extras"] = {
+            k: v
+            for k, v in record["extras"].items()
+            if not k.endswith("_s") and k not in PROCESS_EXTRAS
+        }
         frame = records.read_discoveries(path.parent)
+        saved = OmegaConf.to_container(OmegaConf.load(path.parent / ".hydra" / "config.yaml"))
         key = f"{record['planner']}/{record['seed']}"
-        out[key] = (record["config_hash"], [tuple(r) for r in frame.itertuples(index=False)])
+        out[key] = (record, [tuple(r) for r in frame.itertuples(index=False)], saved)
     return out
 
 
 GRID = ("planner=rrt,weighted_rrt,ca_rrt", "seed=0,1", "budget=400")
 
 
-def test_basic_joblib_and_submitit_local_give_the_same_records(tmp_path):
+LAUNCHERS = {
+    "basic": ["hydra/launcher=basic"],
+    "joblib": ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"],
+    "submitit_local": ["hydra/launcher=submitit_local"],
+    "local": [],  # carrt's, the default
+    "local, one worker": ["hydra.launcher.n_jobs=1"],
+    "slurm, packed on local processes": [
+        "hydra/launcher=slurm",
+        "hydra.launcher.cluster=local",
+        "hydra.launcher.runs_per_task=4",
+    ],
+}
+
+
+def test_every_launcher_gives_the_same_records(tmp_path):
     results = {}
-    for launcher in ("basic", "local", "submitit_local"):
-        d = tmp_path / launcher
+    for name, args in LAUNCHERS.items():
+        d = tmp_path / name.replace(" ", "_").replace(",", "")
         proc = subprocess.run(
-            sweep(d, *GRID, launcher=launcher),
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            timeout=300,
+            sweep(d, *GRID, *args), cwd=ROOT, capture_output=True, text=True, timeout=300
         )
-        assert proc.returncode == 0, proc.stderr[-2000:]
-        results[launcher] = outcome(d)
-    assert len(results["basic"]) == 6
-    assert results["basic"] == results["local"] == results["submitit_local"]
+        assert proc.returncode == 0, (name, proc.stderr[-2000:])
+        results[name] = outcome(d)
+    reference = results.pop("basic")
+    assert len(reference) == 6
+    for name, result in results.items():
+        assert result == reference, name
 
 
 def test_a_failing_job_does_not_stop_the_others(tmp_path):
@@ -149,3 +176,82 @@ def test_concurrent_workers_train_a_checkpoint_once(tmp_path):
     assert len({o[1] for o in outs}) == 1
     assert [p.name for p in models.glob("*.pt")] == [outs[0][1]]
     assert not list(models.glob(".*.tmp"))
+
+
+def test_the_headline_command_with_the_flag_between_the_overrides(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "carrt.run", "planner=ca_rrt", "env=sideways", "-m"]
+        + ["seed=range(2)", "budget=300", f"hydra.sweep.dir={tmp_path}", f"models_dir={MODELS}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    runs = sorted(tmp_path.glob("**/" + records.RUN_JSON))
+    assert [json.loads(p.read_text())["seed"] for p in runs] == [0, 1]
+    assert all(json.loads(p.read_text())["env"] == "sideways" for p in runs)
+    assert "2 jobs: 0 complete already, 2 ran, 0 failed" in proc.stdout
+
+
+@pytest.mark.parametrize(
+    "args, shown",
+    [
+        (["planner=rrt", "--cfg", "job", "budget=7"], "budget: 7"),
+        (["planner=rrt", "budget=7", "-c", "job", "--resolve"], "name: rrt"),
+        (["budget=7", "--info", "config"], "budget: 7"),
+        (["planner=rrt", "--info"], "Config search path"),
+    ],
+)
+def test_hydra_flags_anywhere_among_the_overrides(tmp_path, args, shown):
+    proc = subprocess.run(
+        [sys.executable, "-m", "carrt.run", *args, f"hydra.run.dir={tmp_path / 'run'}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert shown in proc.stdout
+    assert not (tmp_path / "run" / records.RUN_JSON).exists()
+
+
+def test_a_changed_config_is_never_skipped_and_nothing_is_overwritten(tmp_path):
+    grid = ("planner=rrt", "seed=0,1", "budget=200")
+    first = subprocess.run(sweep(tmp_path, *grid), cwd=ROOT, capture_output=True, timeout=300)
+    assert first.returncode == 0
+    before = {p: p.read_bytes() for p in tmp_path.glob("**/" + records.RUN_JSON)}
+    changed = subprocess.run(
+        sweep(tmp_path, "planner=rrt", "seed=0,1", "budget=201"),
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert changed.returncode == 1
+    assert "2 jobs, 0 complete already (not run again), 0 to run" in changed.stdout
+    assert changed.stderr.count("another config") >= 2 and "2 job(s) failed" in changed.stderr
+    assert {p: p.read_bytes() for p in tmp_path.glob("**/" + records.RUN_JSON)} == before
+    assert not list(tmp_path.glob("**/failed.json"))
+
+
+def test_coverage_is_drawn_on_demand_for_a_sweeps_run(tmp_path):
+    proc = subprocess.run(
+        sweep(tmp_path, "planner=weighted_rrt", "seed=3", "budget=300"),
+        cwd=ROOT,
+        capture_output=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0
+    (run_dir,) = [p.parent for p in tmp_path.glob("**/" + records.RUN_JSON)]
+    assert not (run_dir / records.COVERAGE).exists()
+    drawn = subprocess.run(
+        [sys.executable, "-m", "carrt.coverage", str(run_dir), str(tmp_path / "nothing")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert drawn.returncode == 1 and "nothing" in drawn.stderr
+    assert drawn.stdout.strip() == str(run_dir / records.COVERAGE)
+    assert (run_dir / records.COVERAGE).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
