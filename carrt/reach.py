@@ -30,6 +30,7 @@ from collections import deque
 import gymnasium as gym
 from minigrid.core.world_object import Door
 
+from carrt.envs.objects import encode_full, encode_grid_full
 from carrt.sim import (
     DROP,
     DX,
@@ -50,19 +51,19 @@ _DOOR_OPEN, _DOOR_CLOSED = 0, 1
 
 
 def instance_key(env: gym.Env) -> tuple:
-    """Identifies an instance's current state: the full grid encoding, the agent, what it
-    carries and what every box hides."""
+    """Identifies an instance's current state: the grid in the full encoding (a MultiLockDoor's
+    remaining locks included), the agent, what it carries and what every box hides."""
     base = unwrap_minigrid(env)
     hidden = tuple(
-        (i, o.contains.encode())
+        (i, encode_full(o.contains))
         for i, o in enumerate(base.grid.grid)
         if o is not None and o.contains
     )
-    carrying = base.carrying.encode() if base.carrying is not None else None
+    carrying = encode_full(base.carrying) if base.carrying is not None else None
     pos = (int(base.agent_pos[0]), int(base.agent_pos[1]))
     return (
         type(base).__name__,
-        base.grid.encode().tobytes(),
+        encode_grid_full(base.grid).tobytes(),
         pos,
         int(base.agent_dir),
         carrying,

@@ -12,7 +12,9 @@ A state is a small immutable tuple ``(x, y, direction, objects)``. ``objects`` h
 mutable object (every object that can be picked up or toggled, and box contents), packing where
 it lies and its encoded state: ``location << 8 | state`` with location 0 = not in the world (a
 box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on that cell, and
-state = the third field of minigrid's ``encode()``. Identical movable objects (same type, colour
+state = the third field of the object's full encoding (`carrt.envs.objects.encode_full`:
+minigrid's ``encode()``, or for carrt's objects their whole state, a MultiLockDoor's remaining
+locks included). Identical movable objects (same type, colour
 and contents) are interchangeable, so their codes are kept sorted: equal game states give equal
 snapshots. (Boxes that hide something and the objects they hide keep their own slots: two
 look-alike boxes swapped then give two snapshots of one game state, which costs a few duplicate
@@ -32,6 +34,7 @@ import numpy as np
 from minigrid.core.world_object import Door, Wall, WorldObj
 from minigrid.minigrid_env import MiniGridEnv
 
+from carrt.envs.objects import encode_full
 from carrt.view import FirstPersonView
 
 State = tuple[int, int, int, tuple[int, ...]]
@@ -51,7 +54,7 @@ def _is_mutable(obj: WorldObj) -> bool:
 
 
 def _state_code(obj: WorldObj) -> int:
-    return int(obj.encode()[2])
+    return int(encode_full(obj)[2])
 
 
 def _set_state_code(obj: WorldObj, code: int) -> None:

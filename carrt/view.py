@@ -8,7 +8,9 @@ same with a few numpy operations over what the Simulator already knows:
 
 - every cell of a view shows one tile: an object's, highlighted because it is visible; an
   occluded cell's; or the agent over what it carries. Each such kind of tile gets a number, the
-  same for every map and tile size of the process (`cell_kind`, `agent_kind`);
+  same for every map and tile size of the process (`cell_kind`, `agent_kind`). An object's
+  kind is told by its full encoding (`carrt.envs.objects.encode_full`), which holds whatever
+  changes its look (a MultiLockDoor's remaining locks), where minigrid's encoding does not;
 - the map's static objects never change: their kinds are laid once into an array padded with
   wall (minigrid reads outside the grid as wall), and the mutable objects are laid over it from
   the state's codes;
@@ -17,7 +19,8 @@ same with a few numpy operations over what the Simulator already knows:
 - occlusion is minigrid's `Grid.process_vis`, run on rows of bits over the window's
   see-behind pattern (`visible_rows`) and cached by that pattern, for every map of the process;
 - the signature is the view's grid of tile kinds, and the image a function of it alone: the
-  tiles it names, drawn once per kind by minigrid's own `Grid.render_tile` (`TileAtlas`), so
+  tiles it names, drawn once per kind by minigrid's own `Grid.render_tile` (`TileAtlas`,
+  through `draw_tile`, without minigrid's cache keyed by minigrid's encoding), so
   that it is the same image, pixel for pixel (tests/test_view.py checks it against
   `get_pov_render`). A network that reads tiles (carrt.bc.inference) takes the kinds and never
   needs the image.
@@ -30,6 +33,8 @@ import math
 import numpy as np
 from minigrid.core.grid import Grid
 from minigrid.core.world_object import Wall, WorldObj
+
+from carrt.envs.objects import BoundedGrid, decode_full, draw_tile, encode_full
 
 EMPTY = 1  # minigrid's OBJECT_TO_IDX["empty"]: a cell without an object encodes as (1, 0, 0)
 KIND_DTYPE = np.int16  # a signature holds one tile kind per cell, in this type
@@ -149,7 +154,7 @@ class FirstPersonView:
         for index, obj in enumerate(sim._cells):
             if obj is not None and id(obj) not in mutable:
                 cell = (index % width + pad, index // width + pad)
-                background[(0, *cell)] = cell_kind(_pack(obj.encode()))
+                background[(0, *cell)] = cell_kind(_pack(encode_full(obj)))
                 background[(1, *cell)] = bool(obj.see_behind())
         self._background = background.reshape(2, -1)
         # Per direction: the flat offsets of the window's cells from its corner, in the image's
@@ -164,7 +169,7 @@ class FirstPersonView:
             place[np.rot90(cell, -(d + 1)).T.reshape(-1)] = np.arange(size * size)
             self._rotated.append(place.tolist())
         # per object slot: its type and colour, packed (they never change; the state is in the code)
-        self._kind_color = [_pack(obj.encode()) & ~0xFF for obj in sim._objs]
+        self._kind_color = [_pack(encode_full(obj)) & ~0xFF for obj in sim._objs]
         self._agent_cell = (size - 1) * size + size // 2
         self._bits = 1 << np.arange(size, dtype=np.int64)  # a row's cells -> its bits
         # a mutable object's packed encoding -> its kind and whether the agent sees behind it
@@ -278,7 +283,8 @@ def kinds_of(signature: bytes) -> np.ndarray:
 
 
 class TileAtlas:
-    """Every kind of tile (`_KINDS`) drawn at one tile size, by minigrid's `Grid.render_tile`:
+    """Every kind of tile (`_KINDS`) drawn at one tile size, by minigrid's `Grid.render_tile`
+    (`draw_tile`):
     an occluded cell as emptied by process_vis (no highlight), a visible object highlighted, the
     agent facing up over what it carries. Tiles are floats in minigrid, which its `Grid.render`
     stores in a uint8 image; they are kept as that uint8. Drawn when first needed, once per
@@ -299,7 +305,7 @@ class TileAtlas:
         else:
             obj = None if code == -1 else _object(code)
             extra = {"agent_dir": 3, "highlight": True}
-        drawn = Grid.render_tile(obj, tile_size=self.tile_size, **extra)
+        drawn = draw_tile(obj, tile_size=self.tile_size, **extra)
         return np.asarray(drawn).astype(np.uint8)
 
     @property
@@ -334,6 +340,7 @@ def forget(tiles: bool = False) -> None:
     if tiles:
         _ATLASES.clear()
         Grid.tile_cache.clear()
+        BoundedGrid.tile_cache.clear()
 
 
 def atlas(tile_size: int = 8) -> TileAtlas:
@@ -353,8 +360,8 @@ _OBJECTS: dict[int, WorldObj | None] = {}
 
 
 def _object(packed: int) -> WorldObj | None:
-    """The object a packed encoding stands for (None for an empty cell)."""
+    """The object a packed full encoding stands for (None for an empty cell)."""
     if packed not in _OBJECTS:
         kind, color, state = packed >> 16, (packed >> 8) & 0xFF, packed & 0xFF
-        _OBJECTS[packed] = None if kind == EMPTY else WorldObj.decode(kind, color, state)
+        _OBJECTS[packed] = None if kind == EMPTY else decode_full(kind, color, state)
     return _OBJECTS[packed]

@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterable
 import numpy as np
 
 from carrt.envs.base import ExplorationEnv
+from carrt.envs.objects import encode_full
 from carrt.sim import DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
 
 ALL_ACTIONS = (LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE)
@@ -33,17 +34,17 @@ def full_state(env) -> tuple:
     env = env.unwrapped
     carrying = env.carrying
     hidden = tuple(
-        (i, o.contains.encode())
+        (i, encode_full(o.contains))
         for i, o in enumerate(env.grid.grid)
         if o is not None and o.contains
     )
     return (
         (int(env.agent_pos[0]), int(env.agent_pos[1])),
         int(env.agent_dir),
-        None if carrying is None else carrying.encode(),
-        None if carrying is None or carrying.contains is None else carrying.contains.encode(),
-        # what Grid.encode holds (each cell's encoding), ~15x faster to build
-        tuple(None if o is None else o.encode() for o in env.grid.grid),
+        None if carrying is None else encode_full(carrying),
+        None if carrying is None or carrying.contains is None else encode_full(carrying.contains),
+        # every cell's full encoding (a MultiLockDoor's locks included)
+        tuple(None if o is None else encode_full(o) for o in env.grid.grid),
         hidden,
     )
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from minigrid.core.mission import MissionSpace
 from minigrid.minigrid_env import MiniGridEnv
 
-from carrt.envs.objects import HEAVYBALL, MULTILOCKDOOR, BoundedGrid
+from carrt.envs.objects import BoundedGrid
 
 # The planner's budget ends an exploration, never the environment: minigrid truncates at
 # max_steps, so it is set far beyond any budget.
@@ -13,7 +13,8 @@ EXPLORATION_MAX_STEPS = 10**9
 
 
 def _mission() -> str:
-    return "explore every reachable cell"
+    # in minigrid's vocabulary, so that DictObservationSpaceWrapper can encode it
+    return "traverse the maze"
 
 
 class ExplorationEnv(MiniGridEnv):
@@ -37,19 +38,6 @@ class ExplorationEnv(MiniGridEnv):
         self.grid = BoundedGrid(width, height)
         self.mission = _mission()
         return self.grid
-
-    def pprint_grid(self) -> str:
-        # minigrid's pretty-printer only knows the stock types; show ours as their stock kin.
-        saved = []
-        for obj in self.grid.grid:
-            if obj is not None and obj.type in (MULTILOCKDOOR, HEAVYBALL):
-                saved.append((obj, obj.type))
-                obj.type = "door" if obj.type == MULTILOCKDOOR else "ball"
-        try:
-            return super().pprint_grid()
-        finally:
-            for obj, kind in saved:
-                obj.type = kind
 
 
 def check_range(name: str, value: int, low: int, high: int | None = None) -> int:

@@ -2,7 +2,8 @@
 
 Every node keeps a deep copy of the env, an expansion copies the node's env and calls
 minigrid's own `step` (building the observation it never reads), states are told apart by
-minigrid's full grid encoding, and the nearest node is found by a scan over every node. It draws
+the grid's full encoding (`carrt.envs.objects.encode_grid_full`: minigrid's, with a
+MultiLockDoor's locks), and the nearest node is found by a scan over every node. It draws
 the same random numbers in the same order as `RRT` and breaks ties the same way, so both give
 the same discoveries: the benchmark compares like with like, and a test checks the fast loop
 against this one.
@@ -15,15 +16,16 @@ from bisect import bisect_right
 
 import numpy as np
 
+from carrt.envs.objects import encode_full, encode_grid_full
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
 from carrt.planners.priors import FixedPrior
 from carrt.planners.rrt import BLOCK
 
 
 def _key(env) -> tuple:
-    carrying = env.carrying.encode() if env.carrying is not None else None
+    carrying = encode_full(env.carrying) if env.carrying is not None else None
     pos = (int(env.agent_pos[0]), int(env.agent_pos[1]))
-    return (pos, int(env.agent_dir), carrying, env.grid.encode().tobytes())
+    return (pos, int(env.agent_dir), carrying, encode_grid_full(env.grid).tobytes())
 
 
 class NaiveRRT:
