@@ -15,43 +15,40 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from helpers import WALK, TinyEnv, bfs, front, full_state, walk_to_face
-from minigrid.core.constants import COLOR_NAMES, COLOR_TO_IDX, OBJECT_TO_IDX
+from minigrid.core.constants import COLOR_NAMES, COLOR_TO_IDX, OBJECT_TO_IDX, STATE_TO_IDX
 from minigrid.core.grid import Grid
 from minigrid.core.world_object import Ball, Door, Key, Wall, WorldObj
 from minigrid.minigrid_env import MiniGridEnv
 
 import carrt.envs
 from carrt.envs import PAPER_ENVS, CascadingLockDoorEnv, DualHallwayEnv, HeavyBall, MultiLockDoor
+from carrt.envs.objects import (
+    CARRT_OBJECT_TO_IDX,
+    BoundedGrid,
+    decode_full,
+    draw_tile,
+    encode_full,
+    encode_grid_full,
+)
 from carrt.reach import reachable_positions, reachable_positions_bruteforce
 from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
 
 SEEDS = range(20)
-# minigrid's own object types (minigrid 3.x); ours must not reuse their indices
-STOCK_TYPES = [
-    "unseen",
-    "empty",
-    "wall",
-    "floor",
-    "door",
-    "key",
-    "ball",
-    "box",
-    "goal",
-    "lava",
-    "agent",
-]
 
 
 def make(env_id: str, **kwargs):
     return gym.make(env_id, **kwargs).unwrapped
 
 
-def objects(env, kind: str) -> list[tuple[int, int, WorldObj]]:
-    """(x, y, obj) of every object of type `kind` on the grid."""
+def objects(env, kind: str | type) -> list[tuple[int, int, WorldObj]]:
+    """(x, y, obj) of every object on the grid of minigrid type `kind` (a name), or of exactly
+    the class `kind`."""
     w = env.grid.width
-    return [
-        (i % w, i // w, o) for i, o in enumerate(env.grid.grid) if o is not None and o.type == kind
-    ]
+
+    def match(o) -> bool:
+        return o.type == kind if isinstance(kind, str) else type(o) is kind
+
+    return [(i % w, i // w, o) for i, o in enumerate(env.grid.grid) if o is not None and match(o)]
 
 
 # -- reachable counts (the paper's numbers) -------------------------------------------------------
@@ -174,7 +171,7 @@ def check_dual_hallway_core(env, doors):
         if wall:
             assert isinstance(cell, (Wall, Door)), (x, y)
         elif cell is not None:
-            assert cell.type in ("door", "heavyball"), (x, y, cell.type)
+            assert type(cell) in (Door, HeavyBall), (x, y, type(cell))
 
 
 def test_dual_hallway_geometry():
@@ -182,7 +179,7 @@ def test_dual_hallway_geometry():
     columns = set()
     for seed in SEEDS:
         env.reset(seed=seed)
-        assert objects(env, "heavyball") == [] and objects(env, "key") == []
+        assert objects(env, HeavyBall) == [] and objects(env, "key") == []
         doors = objects(env, "door")
         check_dual_hallway_core(env, doors)
         columns.update((x, y) for x, y, _ in doors)
@@ -227,8 +224,8 @@ def test_obstacles_geometry():
     env = make("CARRT/DualHallwayObstacles-v0")
     for seed in SEEDS:
         env.reset(seed=seed)
-        balls = objects(env, "heavyball")
-        assert len(balls) == 5 and all(type(o) is HeavyBall for _, _, o in balls)
+        balls = objects(env, HeavyBall)
+        assert len(balls) == 5 and len(objects(env, "ball")) == 5
         assert tuple(env.agent_pos) not in {(x, y) for x, y, _ in balls}
         assert len(objects(env, "door")) == 10
 
@@ -237,7 +234,7 @@ def test_cascading_lock_door_geometry():
     env = make("CARRT/CascadingLockDoor-v0")
     for seed in SEEDS:
         env.reset(seed=seed)
-        doors = objects(env, "multilockdoor")
+        doors = objects(env, MultiLockDoor)
         keys = objects(env, "key")
         assert [y for _, y, _ in doors] == [7, 14]
         (_, _, d0), (_, _, d1) = doors
@@ -317,12 +314,31 @@ def test_multilockdoor_constructor_validates():
     assert MultiLockDoor("red", locks=[]).is_locked is False
 
 
-def test_new_types_have_their_own_indices():
-    stock = {OBJECT_TO_IDX[t] for t in STOCK_TYPES}
-    ours = {OBJECT_TO_IDX["multilockdoor"], OBJECT_TO_IDX["heavyball"]}
+def test_minigrid_encodes_them_as_door_and_ball():
+    # what minigrid's encoders (gen_obs, Grid.encode, every wrapper) see
+    door, ball = OBJECT_TO_IDX["door"], OBJECT_TO_IDX["ball"]
+    red = COLOR_TO_IDX["red"]
+    assert MultiLockDoor("red", ["red", "blue"]).encode() == (door, red, STATE_TO_IDX["locked"])
+    assert MultiLockDoor("red", ["blue"]).encode() == (door, red, STATE_TO_IDX["locked"])
+    assert MultiLockDoor("red", []).encode() == (door, red, STATE_TO_IDX["closed"])
+    assert MultiLockDoor("red", [], is_open=True).encode() == (door, red, STATE_TO_IDX["open"])
+    # a ball that cannot be picked up: locked, where a stock ball is open
+    assert HeavyBall("blue").encode() == (ball, COLOR_TO_IDX["blue"], STATE_TO_IDX["locked"])
+    assert Ball("blue").encode() == (ball, COLOR_TO_IDX["blue"], STATE_TO_IDX["open"])
+    assert MultiLockDoor("red").type == "door" and HeavyBall().type == "ball"
+
+
+def test_full_encoding_has_its_own_indices():
+    stock = set(OBJECT_TO_IDX.values())
+    ours = {CARRT_OBJECT_TO_IDX["multilockdoor"], CARRT_OBJECT_TO_IDX["heavyball"]}
     assert len(ours) == 2 and not ours & stock
-    assert MultiLockDoor("red", ["red"]).encode()[0] == OBJECT_TO_IDX["multilockdoor"]
-    assert HeavyBall().encode()[0] == OBJECT_TO_IDX["heavyball"]
+    assert {k: CARRT_OBJECT_TO_IDX[k] for k in OBJECT_TO_IDX} == OBJECT_TO_IDX
+    assert "multilockdoor" not in OBJECT_TO_IDX and "heavyball" not in OBJECT_TO_IDX
+    assert encode_full(MultiLockDoor("red", ["red"]))[0] == CARRT_OBJECT_TO_IDX["multilockdoor"]
+    assert encode_full(HeavyBall())[0] == CARRT_OBJECT_TO_IDX["heavyball"]
+    assert encode_full(Door("red", is_locked=True)) == Door("red", is_locked=True).encode()
+    with pytest.raises(ValueError, match="unknown object index 99"):
+        decode_full(99, 0, 0)
 
 
 def door_variants() -> list[MultiLockDoor]:
@@ -344,12 +360,16 @@ def toggle_outcomes(door: MultiLockDoor) -> list[tuple]:
 @pytest.mark.parametrize("index", range(6))
 def test_multilockdoor_decode_roundtrip(index):
     door = door_variants()[index]
-    copy = WorldObj.decode(*door.encode())
+    copy = decode_full(*encode_full(door))
     assert type(copy) is MultiLockDoor
-    assert copy.encode() == door.encode() and copy.color == door.color
+    assert encode_full(copy) == encode_full(door) and copy.color == door.color
     assert copy.locks == door.locks and copy.is_open == door.is_open
-    assert all(0 <= v <= 255 for v in door.encode())  # fits minigrid's uint8 encoding
+    assert all(0 <= v <= 255 for v in encode_full(door))  # fits a uint8 encoding
     assert toggle_outcomes(copy) == toggle_outcomes(door)
+    # minigrid's own decode reads it as the stock door it encodes as
+    stock = WorldObj.decode(*door.encode())
+    assert type(stock) is Door and stock.color == door.color
+    assert (stock.is_open, stock.is_locked) == (door.is_open, door.is_locked)
 
 
 def test_multilockdoor_grid_roundtrip():
@@ -358,22 +378,82 @@ def test_multilockdoor_grid_roundtrip():
     for x, door in zip(range(1, 5), door_variants()[1:5], strict=True):
         grid.set(x, 1, door)
     grid.set(1, 2, HeavyBall("blue"))
+    # minigrid's encoding decodes to the stock objects it names, which encode the same, but
+    # for the HeavyBall: minigrid has no ball that cannot be picked up
     encoded = grid.encode()
     decoded, _ = Grid.decode(encoded)
-    assert np.array_equal(decoded.encode(), encoded)
+    assert type(decoded.get(1, 2)) is Ball and type(decoded.get(1, 1)) is Door
+    again = decoded.encode()
+    assert tuple(again[1, 2]) == Ball("blue").encode()
+    again[1, 2] = encoded[1, 2]
+    assert np.array_equal(again, encoded)
+    # the full one keeps every lock
+    full = encode_grid_full(grid)
+    assert np.array_equal(
+        full[:, :, 0] == CARRT_OBJECT_TO_IDX["multilockdoor"], encoded[:, :, 0] == 4
+    )
     for x in range(1, 5):
-        a, b = grid.get(x, 1), decoded.get(x, 1)
+        a, b = grid.get(x, 1), decode_full(*full[x, 1])
         assert type(b) is MultiLockDoor and b.locks == a.locks and b.is_open == a.is_open
-    assert type(decoded.get(1, 2)) is HeavyBall
+    assert type(decode_full(*full[1, 2])) is HeavyBall
+    assert decode_full(*full[2, 2]) is None  # an empty cell, as minigrid's decode gives it
 
 
-def test_multilockdoor_renders_by_lock_set():
-    tiles = [Grid.render_tile(d, tile_size=32) for d in door_variants()]
+@pytest.mark.parametrize("render", [draw_tile, BoundedGrid.render_tile])
+def test_multilockdoor_renders_by_lock_set(render):
+    tiles = [render(d, tile_size=32) for d in door_variants()]
     for a, b in itertools.combinations(range(len(tiles)), 2):
         assert not np.array_equal(tiles[a], tiles[b]), (a, b)
     # and differs from a stock locked door of its colour
-    stock = Grid.render_tile(Door("red", is_locked=True), tile_size=32)
+    stock = render(Door("red", is_locked=True), tile_size=32)
     assert not any(np.array_equal(stock, t) for t in tiles[1:4])
+    # an unlocked one looks like the stock door it encodes as
+    assert np.array_equal(tiles[0], draw_tile(Door("red"), tile_size=32))
+    assert np.array_equal(tiles[4], draw_tile(Door("red", is_open=True), tile_size=32))
+
+
+def test_stock_tiles_are_minigrids():
+    # draw_tile is minigrid's render_tile without its cache: the same pixels
+    for obj in (None, Wall(), Key("red"), Ball("green"), Door("blue", is_locked=True)):
+        for extra in ({}, {"highlight": True}, {"agent_dir": 3, "highlight": True}):
+            assert np.array_equal(
+                draw_tile(obj, tile_size=8, **extra), Grid.render_tile(obj, tile_size=8, **extra)
+            )
+            assert np.array_equal(
+                BoundedGrid.render_tile(obj, tile_size=8, **extra),
+                Grid.render_tile(obj, tile_size=8, **extra),
+            )
+
+
+def test_drawing_multilockdoors_leaves_minigrids_tile_cache_alone():
+    # a locked MultiLockDoor encodes as minigrid's locked door of its colour: drawing one must
+    # not leave its look in minigrid's cache, where a stock locked door would then find it
+    env = make("CARRT/CascadingLockDoor-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    color = env.doors[1].color
+    Grid.tile_cache.clear()
+    env.get_frame(highlight=True, tile_size=16)
+    env.get_frame(tile_size=16, agent_pov=True)
+    Simulator(env).first_person_view(16)
+    assert not any(key[:3] == Door(color, is_locked=True).encode() for key in Grid.tile_cache)
+    stock = Grid.render_tile(Door(color, is_locked=True), tile_size=16)
+    assert np.array_equal(stock, draw_tile(Door(color, is_locked=True), tile_size=16))
+
+
+def test_env_frames_show_the_remaining_locks():
+    env = make("CARRT/CascadingLockDoor-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    door = env.doors[1]  # locks c1 and c0
+    x, y = door.cur_pos
+    frames = []
+    for locks in (door.locks, {door.color}, set(env.doors[0].locks)):
+        door.locks = frozenset(locks)
+        frame = env.get_frame(highlight=False, tile_size=16)
+        frames.append(frame[y * 16 : (y + 1) * 16, x * 16 : (x + 1) * 16])
+        # tiles are floats, which the frame stores as uint8
+        assert np.array_equal(frames[-1], draw_tile(door, tile_size=16).astype(np.uint8))
+    for a, b in itertools.combinations(frames, 2):
+        assert not np.array_equal(a, b)
 
 
 # -- HeavyBall ------------------------------------------------------------------------------------
@@ -411,9 +491,11 @@ def test_heavyball_is_immovable(use_sim):
 def test_heavyball_encoding_and_render():
     for color in ("grey", "blue"):
         heavy, stock = HeavyBall(color), Ball(color)
-        assert heavy.encode()[0] != stock.encode()[0]
-        assert heavy.encode()[1] == COLOR_TO_IDX[color]
-        assert type(WorldObj.decode(*heavy.encode())) is HeavyBall
+        assert heavy.encode() != stock.encode()  # told apart by minigrid's encoding too
+        assert encode_full(heavy)[0] != encode_full(stock)[0]
+        assert encode_full(heavy)[1] == COLOR_TO_IDX[color]
+        assert type(decode_full(*encode_full(heavy))) is HeavyBall
+        assert type(WorldObj.decode(*heavy.encode())) is Ball
         assert not np.array_equal(
             Grid.render_tile(heavy, tile_size=32), Grid.render_tile(stock, tile_size=32)
         )
@@ -589,17 +671,6 @@ def test_check_env(env_id):
     # check_env reports soft failures as warnings; pygame's font fallback is not one
     complaints = [str(w.message) for w in caught if "font" not in str(w.message)]
     assert complaints == []
-
-
-@pytest.mark.parametrize("env_id", ["CARRT/DualHallway-v0", "CARRT/CascadingLockDoor-v0"])
-def test_render_rgb_array(env_id):
-    env = gym.make(env_id, render_mode="rgb_array")
-    env.reset(seed=0)
-    img = env.render()
-    base = env.unwrapped
-    assert isinstance(img, np.ndarray) and img.dtype == np.uint8
-    assert img.shape == (base.height * 32, base.width * 32, 3)  # minigrid's default tile size
-    assert img.any()
 
 
 def test_make_with_module_prefix_in_fresh_interpreter():

@@ -21,8 +21,9 @@ class ExplorationEnv(MiniGridEnv):
     """A `MiniGridEnv` for state-space exploration.
 
     No episode ends on reaching a door or a room, rewards are always 0 and the outside of the
-    grid reads as wall (see `BoundedGrid`). Subclasses build their map in `_gen_grid` with
-    `self._new_grid(width, height)` in place of `Grid(width, height)`.
+    grid reads as wall. Subclasses build their map in `_gen_grid` with
+    `self._new_grid(width, height)` in place of `Grid(width, height)`: a `BoundedGrid`, which
+    also draws carrt's objects by their full state (a MultiLockDoor's remaining locks).
     """
 
     def __init__(self, width: int, height: int, max_steps: int = EXPLORATION_MAX_STEPS, **kwargs):

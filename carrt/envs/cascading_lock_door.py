@@ -24,7 +24,7 @@ class CascadingLockDoorEnv(ExplorationEnv):
 
     ## Mission Space
 
-    "explore every reachable cell"
+    "traverse the maze" (in minigrid's vocabulary)
 
     ## Action Space
 
@@ -32,7 +32,10 @@ class CascadingLockDoorEnv(ExplorationEnv):
 
     ## Observation Encoding
 
-    minigrid's, with `MultiLockDoor` under its own object index (see `carrt.envs.objects`).
+    minigrid's: a 7x7x3 first-person encoding (object, colour, state), the direction and the
+    mission, under minigrid's own tables. A `MultiLockDoor` encodes as a door of its colour,
+    locked while any of its locks is; which locks remain shows in its picture (one square per
+    lock, in its key's colour), and in carrt's full encoding (`carrt.envs.objects`).
 
     ## Rewards
 

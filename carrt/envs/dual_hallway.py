@@ -37,7 +37,7 @@ class DualHallwayEnv(ExplorationEnv):
 
     ## Mission Space
 
-    "explore every reachable cell"
+    "traverse the maze" (in minigrid's vocabulary)
 
     ## Action Space
 
@@ -46,7 +46,8 @@ class DualHallwayEnv(ExplorationEnv):
     ## Observation Encoding
 
     minigrid's: a 7x7x3 first-person encoding (object, colour, state), the direction and the
-    mission. Occlusion is on (`see_through_walls=False`), as for a first-person player.
+    mission. Occlusion is on (`see_through_walls=False`), as for a first-person player. A
+    `HeavyBall` encodes as a ball of its colour in the locked state (a stock ball is open).
 
     ## Rewards
 
