@@ -456,6 +456,38 @@ def test_env_frames_show_the_remaining_locks():
         assert not np.array_equal(a, b)
 
 
+def lock_twins() -> list[TinyEnv]:
+    """Two rooms split by a MultiLockDoor, with a red key on the agent's side: one door opens
+    with that key, the other also needs a blue one. minigrid encodes both as a locked door."""
+    envs = []
+    for locks in (["red"], ["red", "blue"]):
+
+        def build(env, grid, locks=locks):
+            grid.vert_wall(3, 0)
+            grid.set(3, 2, MultiLockDoor("green", locks))
+            grid.set(1, 1, Key("red"))
+            env.agent_pos, env.agent_dir = (1, 2), 0  # facing the door
+
+        env = TinyEnv(build, width=7, height=5)
+        env.reset(seed=0)
+        envs.append(env)
+    return envs
+
+
+def test_simulator_view_and_ground_truth_see_the_remaining_locks():
+    one, two = lock_twins()
+    assert np.array_equal(one.grid.encode(), two.grid.encode())  # minigrid's: the same
+    assert np.array_equal(one.gen_obs()["image"], two.gen_obs()["image"])
+    a, b = Simulator(one), Simulator(two)
+    assert a.snapshot() != b.snapshot()
+    assert a.view_signature() != b.view_signature()
+    assert not np.array_equal(a.first_person_view(), b.first_person_view())
+    assert np.array_equal(a.first_person_view(), one.get_pov_render(8))
+    assert np.array_equal(b.first_person_view(), two.get_pov_render(8))
+    # the red key opens the one door only (a cache keyed by minigrid's encoding would mix them)
+    assert len(reachable_positions(one)) == 13 and len(reachable_positions(two)) == 6
+
+
 # -- HeavyBall ------------------------------------------------------------------------------------
 
 

@@ -249,8 +249,8 @@ class BoundedGrid(Grid):
     @classmethod
     def _of(cls, grid: Grid) -> BoundedGrid:
         """The same cells as a BoundedGrid."""
-        bounded = cls(grid.width, grid.height)
-        bounded.grid = grid.grid
+        bounded = cls.__new__(cls)
+        bounded.width, bounded.height, bounded.grid = grid.width, grid.height, grid.grid
         return bounded
 
     def slice(self, topX: int, topY: int, width: int, height: int) -> BoundedGrid:
