@@ -14,9 +14,8 @@ it lies and its encoded state: ``location << 8 | state`` with location 0 = not i
 box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on that cell, and
 state = the third field of the object's full encoding (`carrt.envs.objects.encode_full`:
 minigrid's ``encode()``, or for carrt's objects their whole state, a MultiLockDoor's remaining
-locks included). Identical movable objects (same type, colour
-and contents) are interchangeable, so their codes are kept sorted: equal game states give equal
-snapshots. (Boxes that hide something and the objects they hide keep their own slots: two
+locks included). Identical movable objects (same type, colour and contents) are
+interchangeable, so their codes are kept sorted: equal game states give equal snapshots. (Boxes that hide something and the objects they hide keep their own slots: two
 look-alike boxes swapped then give two snapshots of one game state, which costs a few duplicate
 tree nodes, never a wrong one.)
 
