@@ -15,9 +15,10 @@ box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on t
 state = the third field of the object's full encoding (`carrt.envs.objects.encode_full`:
 minigrid's ``encode()``, or for carrt's objects their whole state, a MultiLockDoor's remaining
 locks included). Identical movable objects (same type, colour and contents) are
-interchangeable, so their codes are kept sorted: equal game states give equal snapshots. (Boxes that hide something and the objects they hide keep their own slots: two
-look-alike boxes swapped then give two snapshots of one game state, which costs a few duplicate
-tree nodes, never a wrong one.)
+interchangeable, so their codes are kept sorted: equal game states give equal snapshots.
+(Boxes that hide something and the objects they hide keep their own slots: two look-alike boxes
+swapped then give two snapshots of one game state, which costs a few duplicate tree nodes,
+never a wrong one.)
 
 What is not modelled: transitions that an env adds by overriding ``step`` (moving obstacles, say)
 and episode ends that such an override adds (a mission's success). Stepping onto goal or lava
