@@ -4,7 +4,7 @@ These machines are shared and noisy: absolute times drift between runs, ratios m
 same run hold. Each section times its contenders interleaved, in rounds, and reports the median.
 
     python -m carrt.bench                  # every section
-    python -m carrt.bench --only sim       # one section (sim, planners)
+    python -m carrt.bench --only sim       # one section (see --help for them all)
 """
 
 from __future__ import annotations
@@ -421,6 +421,92 @@ def bench_policies(instances: int = 20, training_seeds: tuple[int, ...] = (0, 1,
         print(f"  {shape:14s} {'mean':>4s} {'':9s} " + " ".join(f"{r:24.1f}" for r in mean))
 
 
+def _sweep(sweep_dir, seeds: int, *overrides: str) -> float:
+    """Wall seconds of one weighted-RRT sweep on DualHallway, as a user runs it."""
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "carrt.run", "planner=weighted_rrt", "env=dual_hallway", "-m"]
+    args += [f"seed=range({seeds})", f"hydra.sweep.dir={sweep_dir}", *overrides]
+    start = time.perf_counter()
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def _mean_wall(sweep_dir) -> float:
+    import json
+    from pathlib import Path
+
+    walls = [json.loads(p.read_text())["wall_s"] for p in Path(sweep_dir).glob("**/run.json")]
+    return statistics.mean(walls)
+
+
+def bench_sweep(workers: int = 2, small: int = 100, large: int = 400, rounds: int = 2) -> None:
+    """What a sweep costs beyond its runs: the marginal wall per job against the runs' own.
+    Each sweep runs `rounds` times from an empty dir, alternating; the fastest of each counts."""
+    import tempfile
+    from pathlib import Path
+
+    from carrt.coverage import draw_run
+    from carrt.run import build_problem, explore, resolved
+
+    print(f"== sweep: weighted RRT on DualHallway, budget 20000, {workers} workers ==")
+    root = Path(tempfile.mkdtemp(prefix="carrt-bench-sweep-"))
+    n_jobs = f"hydra.launcher.n_jobs={workers}"
+    # (sweep wall, its runs' mean wall_s, its dir) per round; the fastest round of each counts
+    sweeps: dict[int, list[tuple[float, float, Path]]] = {small: [], large: []}
+    for i in range(rounds):
+        for n in (small, large):
+            wall = _sweep(root / f"{n}-{i}", n, n_jobs)
+            sweeps[n].append((wall, _mean_wall(root / f"{n}-{i}"), root / f"{n}-{i}"))
+    (wall_small, run_small, _), (wall_large, run_large, large_dir) = (
+        min(sweeps[small]),
+        min(sweeps[large]),
+    )
+    reissue = _sweep(large_dir, large, n_jobs)
+    run_wall = (small * run_small + large * run_large) / (small + large)
+    marginal = (wall_large - wall_small) / (large - small)
+    fixed = wall_small - small * marginal
+    per_run = run_wall / workers
+    print(
+        f"{small} jobs {wall_small:.1f} s, {large} jobs {wall_large:.1f} s: marginal wall per "
+        f"job {1000 * marginal:.1f} ms against the runs' own {1000 * per_run:.1f} ms "
+        f"(mean wall_s {1000 * run_wall:.1f} ms / {workers} workers)"
+    )
+    print(
+        f"  overhead per job: {marginal / per_run - 1:+.0%} of a run (goal <= +25%); "
+        f"fixed start of a sweep: {fixed:.1f} s (goal <= 5 s)"
+    )
+    print(
+        f"  re-issuing the complete {large}-job sweep: {reissue:.1f} s "
+        f"({reissue / wall_large:.2f} of running it), "
+        f"{1000 * reissue / large:.1f} ms a job, the start included"
+    )
+    joblib = _sweep(root / "joblib", small, n_jobs, "hydra/launcher=joblib", "hydra/sweeper=basic")
+    print(
+        f"  the same {small} jobs through Hydra's joblib launcher and basic sweeper: "
+        f"{joblib:.1f} s ({joblib / wall_small:.1f}x carrt's launcher)"
+    )
+    # coverage.png, which a sweep leaves to `python -m carrt.coverage` (coverage=auto)
+    from hydra import compose, initialize_config_dir
+
+    conf = Path(__file__).resolve().parent.parent / "conf"
+    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
+        cfg = resolved(compose("config", overrides=["planner=weighted_rrt", "seed=1"]))
+    problem, result, wall = explore(cfg)
+    record = {"planner": "weighted_rrt", "iterations": result.iterations}
+    record["positions_found"] = result.positions_found
+    draws = []
+    for _ in range(3):
+        start = time.perf_counter()
+        draw_run(root, build_problem(cfg), record, result.discoveries)
+        draws.append(time.perf_counter() - start)
+    print(
+        f"  coverage.png of one run: {statistics.median(draws) / run_wall:.2f} of a run's "
+        "wall (why sweeps draw it on demand)"
+    )
+
+
 SECTIONS: dict[str, Callable[[], None]] = {
     "sim": bench_sim,
     "planners": bench_planners,
@@ -428,6 +514,7 @@ SECTIONS: dict[str, Callable[[], None]] = {
     "views": bench_views,
     "rollouts": bench_rollouts,
     "policies": bench_policies,
+    "sweep": bench_sweep,
 }
 
 

@@ -76,8 +76,7 @@ class Progress:
     def report(self, outcome: Outcome) -> None:
         if outcome.status == "failed":
             self.failed += 1
-            if not outcome.recorded:
-                note_failure(outcome.line)
+            note_failure(outcome.line)
             if self.bar is not None:
                 self.bar.write(outcome.line, file=sys.stderr)
             else:

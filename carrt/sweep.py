@@ -3,9 +3,13 @@
 In a multirun a job that raises records `failed.json` (its overrides, the error and the full
 traceback) in its run dir and returns, so that the launcher goes on with the other jobs; once
 every job is done, `FailureReport` (a Hydra callback, registered in conf/config.yaml) lists what
-failed and where its traceback is, and ends the sweep with a non-zero exit. A job that failed
-without a run dir of its own to write into (one that holds another config's run, which is never
-touched) is noted in this process (`note_failure`) and listed too.
+failed and where its traceback is, and ends the sweep with a non-zero exit.
+
+carrt's launchers note every failure in this process as they report it (`note_failure`), and
+the report lists those: they include jobs that could write no failed.json (a run dir holding
+another config's run is never touched; a worker killed mid-job writes nothing) and jobs whose
+run dirs lie outside the sweep dir (an experiment config may set its own). With Hydra's own
+launchers the report reads the failed.json files under the sweep dir.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from omegaconf import DictConfig
 from carrt.records import RUN_JSON, write_json
 
 FAILED = "failed.json"
-# failures this process's launcher saw that left no failed.json (see the module's docstring)
+# failures this process's launcher reported (see the module's docstring)
 _NOTED: list[str] = []
 
 
@@ -58,16 +62,19 @@ def failures(sweep_dir: Path) -> list[tuple[Path, dict[str, Any]]]:
 
 class FailureReport(Callback):
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
-        failed = failures(Path(config.hydra.sweep.dir))
-        refused = list(_NOTED)
+        noted = list(_NOTED)
         _NOTED.clear()
-        if not failed and not refused:
+        if noted:
+            lines = noted
+        else:
+            lines = [
+                f"{' '.join(info['overrides'])}: {info['error']}\n    traceback: {path}"
+                for path, info in failures(Path(config.hydra.sweep.dir))
+            ]
+        if not lines:
             return
-        print(f"\n{len(failed) + len(refused)} job(s) failed:", file=sys.stderr)
-        for path, info in failed:
-            print(f"  {' '.join(info['overrides'])}: {info['error']}", file=sys.stderr)
-            print(f"    traceback: {path}", file=sys.stderr)
-        for line in refused:
+        print(f"\n{len(lines)} job(s) failed:", file=sys.stderr)
+        for line in lines:
             print(f"  {line}", file=sys.stderr)
         print(
             "Re-run the same command to retry them: complete runs are not run again.",
