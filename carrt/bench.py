@@ -268,15 +268,15 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
 def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     """What one view costs CA-RRT, against one weighted-RRT iteration, measured side by side:
     its signature (which keys the caches); the cloned network on it as CA-RRT runs it (numpy,
-    from the signature's tile numbers, softmax included); and, for comparison, its image and the
-    network on the image: in numpy, and in torch (one view, and per view in a batch of 32), one
-    thread."""
+    from the signature's tile numbers, softmax and grid included); and, for comparison, its
+    image and the network on the image: in numpy, and in torch (one view, and per view in a
+    batch of 32), one thread."""
     import hydra
     import torch
     from threadpoolctl import threadpool_limits
 
     from carrt.bc import PaperCNN
-    from carrt.bc.inference import compile_network, softmax
+    from carrt.bc.inference import compile_network, on_grid, softmax
     from carrt.view import atlas, kinds_of
 
     torch.set_num_threads(1)
@@ -310,7 +310,7 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     def from_signature(n: int) -> None:  # distinct views, as the cache misses meet them
         for i in range(n):
             kinds = kinds_of(signatures[i % len(signatures)])
-            softmax(engine.logits_of_tiles(kinds, tiles.tiles))
+            on_grid(softmax(engine.logits_of_tiles(kinds, tiles.tiles)))
 
     def numpy_network(n: int) -> None:
         for _ in range(n):

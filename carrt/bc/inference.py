@@ -28,21 +28,43 @@ One view at a time is also what makes a view's probabilities a function of the v
 never of what else was in a batch (torch's batched and single results differ in the last bits),
 so that a cache of them, shared by the runs of a worker, cannot make results depend on the
 order in which the runs came.
+
+The same view must also give the same draws on every machine, and BLAS kernels differ from one
+CPU to the next in the order they sum a product and in whether they fuse a multiply-add, which
+moves the last bits of every layer. In float32 a cumulative probability then differs between
+CPUs in its last bits, and over the tens of millions of draws of a sweep some uniform numbers
+fall between the two values: other actions, other trees. So the network runs in float64, where
+those differences are a few float64 ulps, and `on_grid` rounds its probabilities to multiples of
+2**-GRID_BITS before anything draws from them. Two machines then round a probability
+differently only when it lies within those few ulps of a rounding boundary (a chance of about
+their ratio to the grid's step), and even then a draw changes only when
+its uniform number falls in that one step. Everything after the grid (the cumulative, the
+smoothing, the draw) is exact or plain IEEE arithmetic on the same numbers, which every machine
+rounds alike. tests/test_determinism.py perturbs the network's float64 weights and inputs by a
+few ulps and checks that every probability on the grid, and every draw of a CA-RRT run, stay
+the same.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from itertools import accumulate
 
 import numpy as np
 from torch import nn
 
 from carrt.bc.model import ResidualBlock
 
+# float64 throughout: see the module's docstring
+DTYPE = np.float64
+# probabilities are multiples of 2**-GRID_BITS (`on_grid`)
+GRID_BITS = 20
+
 
 def _rows_buffer(cells: int, channels: int) -> np.ndarray:
     """A map's activations: a row per cell, its channels and a 1; then a row of zeros."""
-    buffer = np.zeros((cells + 1, channels + 1), np.float32)
+    buffer = np.zeros((cells + 1, channels + 1), DTYPE)
     buffer[:cells, channels] = 1.0
     return buffer
 
@@ -80,7 +102,7 @@ class _Conv:
         full[p, p, c, :out] = conv.bias.detach().double().numpy()
         if renew_ones:  # a residual's second convolution leaves the ones to its input's
             full[p, p, c, out] = 1.0
-        self.weight = np.ascontiguousarray(full.reshape(-1, out + 1), dtype=np.float32)
+        self.weight = np.ascontiguousarray(full.reshape(-1, out + 1), dtype=DTYPE)
         self.patch_shape = (oh * ow, k * k * (c + 1))
         self.out_shape = (oh, ow, out)
         self.out = _rows_buffer(oh * ow, out)
@@ -104,7 +126,7 @@ class _ReLU:
     ~4x faster than with the scalar 0."""
 
     def __init__(self, shape: tuple[int, ...]):
-        self.zeros = np.zeros(shape, np.float32)
+        self.zeros = np.zeros(shape, DTYPE)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return np.maximum(x, self.zeros, out=x)
@@ -141,7 +163,7 @@ class _Linear:
         full[ones, :out] = bias
         if not last:
             full[ones, out] = 1.0
-        self.weight = np.ascontiguousarray(full, dtype=np.float32)
+        self.weight = np.ascontiguousarray(full, dtype=DTYPE)
         self.out_shape = (full.shape[1],)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
@@ -151,8 +173,7 @@ class _Linear:
 class _TileConv:
     """A first convolution with kernel = stride = k, unpadded, over a uint8 image of k x k
     tiles: each tile's output row (ReLU included when the network applies one next, and the
-    ones column) computed once, one tile at a time and in float64, then kept in float32 by tile
-    content and by tile kind."""
+    ones column) computed once, one tile at a time, and kept by tile content and by tile kind."""
 
     def __init__(self, conv: nn.Conv2d, in_shape: tuple[int, int, int], relu: bool):
         k, _, _ = _geometry(conv)
@@ -165,7 +186,7 @@ class _TileConv:
         self.out = _rows_buffer(h // k * (w // k), weight.shape[0])
         self._rows = self.out[:-1]
         self._by_content: dict[bytes, np.ndarray] = {}
-        self._table = np.zeros((0, weight.shape[0] + 1), np.float32)  # per tile kind
+        self._table = np.zeros((0, weight.shape[0] + 1), DTYPE)  # per tile kind
 
     @staticmethod
     def fits(conv: nn.Conv2d, in_shape: tuple[int, int, int]) -> bool:
@@ -176,8 +197,8 @@ class _TileConv:
         key = tile.tobytes()
         found = self._by_content.get(key)
         if found is None:
-            out = (tile.reshape(1, -1).astype(np.float64) @ self.weight + self.bias)[0]
-            found = np.append(out.astype(np.float32), np.float32(1.0))
+            out = (tile.reshape(1, -1).astype(DTYPE) @ self.weight + self.bias)[0]
+            found = np.append(out, 1.0)
             if self.relu:
                 np.maximum(found, 0, out=found)
             self._by_content[key] = found
@@ -225,9 +246,30 @@ def softmax(logits: np.ndarray) -> list[float]:
     return [v / total for v in e]
 
 
+def on_grid(probabilities: Sequence[float]) -> list[float]:
+    """The probabilities rounded to multiples of 2**-GRID_BITS, summing to exactly 1.
+
+    The cumulative is rounded, not each probability, so that the rounded ones still sum to 1
+    and none moves by more than one step; every number returned, and every partial sum of them,
+    is exact in float64, so that what draws from them sees the same numbers on every machine
+    (the module's docstring).
+    """
+    cum = list(accumulate(probabilities))
+    scale = _GRID / cum[-1] if cum[-1] > 0.0 else math.nan
+    if not 0.0 < scale < math.inf or min(probabilities) < 0.0:  # nan, inf, zero or negative
+        raise ValueError(f"probabilities={list(probabilities)}: not a distribution")
+    ticks = [round(c * scale) for c in cum]
+    ticks[-1] = _GRID
+    return [(b - a) * _STEP for a, b in zip([0, *ticks], ticks, strict=False)]
+
+
+_GRID = 1 << GRID_BITS
+_STEP = 1.0 / _GRID
+
+
 class NumpyNetwork:
     """A compiled network: one (H, W, 3) uint8 view, or its grid of tile kinds when the first
-    layer reads tiles (`reads_tiles`), -> its logits, float32."""
+    layer reads tiles (`reads_tiles`), -> its logits, float64."""
 
     def __init__(self, first, layers: list, view_shape: tuple[int, int, int]):
         self.first, self.layers, self.view_shape = first, layers, view_shape

@@ -91,5 +91,6 @@ class PaperCNN(nn.Module):
         )
 
     def forward(self, views: torch.Tensor) -> torch.Tensor:
-        x = views.permute(0, 3, 1, 2).float() / 255.0
+        # in the weights' precision: float32 as trained, float64 for CPU-independent inference
+        x = views.permute(0, 3, 1, 2).to(self.head[-1].weight.dtype) / 255.0
         return self.head(self.features(x))

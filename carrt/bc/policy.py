@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +11,8 @@ import torch
 from threadpoolctl import threadpool_limits
 from torch import nn
 
-from carrt.bc.inference import compile_network, softmax
+from carrt.bc.checkpoint import is_shipped
+from carrt.bc.inference import compile_network, on_grid, softmax
 from carrt.bc.model import TILE_SIZE, VIEW_SHAPE
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
 from carrt.view import KIND_DTYPE, atlas, kinds_of, view_size
@@ -27,7 +29,8 @@ class ClonedPolicy:
     probabilities depend on the view alone. A view asked for by its signature
     (`of_signature`) goes in as its grid of tiles when the network's first layer reads tiles,
     and otherwise as its image. A network that the numpy form does not cover runs in torch,
-    also one view at a time.
+    also one view at a time. Either way it runs in float64, and its probabilities come rounded
+    to a grid (`carrt.bc.inference.on_grid`), so that a view gives the same draws on every CPU.
     """
 
     def __init__(self, model: nn.Module, meta: dict[str, Any] | None = None):
@@ -36,6 +39,7 @@ class ClonedPolicy:
         self.network = compile_network(self.model)
         if self.network is None:
             self.meta["engine"] = "torch"
+            self._model64 = copy.deepcopy(self.model).double()
         else:
             self.meta["engine"] = "numpy, by tile" if self.network.reads_tiles else "numpy"
         self.cache: dict[Any, Any] = {}
@@ -47,16 +51,17 @@ class ClonedPolicy:
             self.network.first.forget()
 
     def probabilities(self, views: np.ndarray) -> np.ndarray:
-        """Uncached: (N, 56, 56, 3) uint8 views -> (N, 7) probabilities (float64)."""
+        """Uncached: (N, 56, 56, 3) uint8 views -> (N, 7) probabilities, on the grid."""
         views = np.ascontiguousarray(views)
         if self.network is not None:
-            return np.stack([self.network.probabilities(view) for view in views])
+            return np.array([on_grid(self.network.probabilities(view)) for view in views])
         with torch.inference_mode():
-            rows = [self.model(torch.from_numpy(view[None]))[0] for view in views]
-            return torch.softmax(torch.stack(rows).double(), dim=1).numpy()
+            rows = [self._model64(torch.from_numpy(view[None]))[0] for view in views]
+            return np.array([on_grid(softmax(row.double().numpy())) for row in rows])
 
     def of_signature(self, signature: bytes) -> list[float]:
-        """Uncached: the probabilities of the view a `Simulator.view_signature` stands for."""
+        """Uncached: the probabilities of the view a `Simulator.view_signature` stands for, on
+        the grid."""
         if len(signature) != SIGNATURE_BYTES:
             size = view_size(signature)
             raise ValueError(
@@ -66,7 +71,7 @@ class ClonedPolicy:
             )
         tiles = atlas(TILE_SIZE)
         if self.network is not None and self.network.reads_tiles:
-            return softmax(self.network.logits_of_tiles(kinds_of(signature), tiles.tiles))
+            return on_grid(softmax(self.network.logits_of_tiles(kinds_of(signature), tiles.tiles)))
         return self.probabilities(tiles.image(signature)[None])[0].tolist()
 
 
@@ -80,7 +85,9 @@ _LOADED: dict[str, ClonedPolicy] = {}
 
 
 def load_policy(demo: Any, bc: Any, models_dir: str | Path = "outputs/models") -> ClonedPolicy:
-    """The policy cloned from `demo` with the `bc` recipe, trained on demand when missing."""
+    """The policy cloned from `demo` with the `bc` recipe: the package's shipped checkpoint
+    when it has that one, else the one in `models_dir`, trained on demand when missing. Its
+    `meta` names the checkpoint (`checkpoint`, `weights`, `source`) for the run's record."""
     import time
 
     demo, bc = as_demo(demo), as_dict(bc)
@@ -95,6 +102,8 @@ def load_policy(demo: Any, bc: Any, models_dir: str | Path = "outputs/models") -
         threadpool_limits(1, user_api="blas")
         meta = {k: v for k, v in payload.items() if k not in ("state_dict", "epoch_losses")}
         meta["path"] = str(path)
+        meta["checkpoint"] = path.stem
+        meta["source"] = "shipped" if is_shipped(path) else "models_dir"
         _LOADED[key] = ClonedPolicy(model, meta)
     policy = _LOADED[key]
     policy.meta["load_s"] = round(time.perf_counter() - start, 3)

@@ -14,12 +14,17 @@ from torch import nn
 
 from carrt.bc.checkpoint import (
     FORMAT,
+    SHIP_COMMAND,
     CheckpointError,
+    check_shipped,
     checkpoint_name,
     demo_digest,
+    is_shipped,
     lock_for,
     read_checkpoint,
     save_checkpoint,
+    shipped_path,
+    weights_digest,
 )
 from carrt.bc.dataset import mirror, replay_views
 from carrt.demos.base import Demonstration
@@ -98,11 +103,16 @@ def train(demo: Demonstration, bc: dict[str, Any]) -> dict[str, Any]:
 
 
 def ensure_checkpoint(demo: Demonstration, bc: dict[str, Any], models_dir: Path) -> Path:
-    """The checkpoint of (demo, bc) in `models_dir`, trained first if it does not exist.
+    """The checkpoint of (demo, bc): the package's own when it ships one of that name (the same
+    on every machine), else the one in `models_dir`, trained first if it does not exist.
 
     Parallel callers serialize on a file lock: one trains, the others wait and read its file.
     """
-    path = Path(models_dir) / checkpoint_name(demo, bc)
+    name = checkpoint_name(demo, bc)
+    shipped = shipped_path(name)
+    if shipped is not None:
+        return shipped
+    path = Path(models_dir) / name
     path.parent.mkdir(parents=True, exist_ok=True)
     with lock_for(path):
         if not path.exists():
@@ -111,8 +121,17 @@ def ensure_checkpoint(demo: Demonstration, bc: dict[str, Any], models_dir: Path)
 
 
 def load_model(path: Path, demo: Demonstration | None = None) -> tuple[nn.Module, dict[str, Any]]:
-    fix = "train it again with `python -m carrt.train demo=<demo> bc=<bc>`"
+    """The model of a checkpoint, and its payload with its `weights` digest; a shipped one is
+    checked against the package's manifest."""
+    shipped = is_shipped(path)
+    if shipped:
+        fix = f"reinstall carrt, or regenerate the shipped policies with `{SHIP_COMMAND}`"
+    else:
+        fix = "train it again with `python -m carrt.train demo=<demo> bc=<bc>`"
     payload = read_checkpoint(path, fix)
+    payload["weights"] = weights_digest(payload["state_dict"])
+    if shipped:
+        check_shipped(path, payload["weights"])
     if demo is not None and payload["demo"]["digest"] != demo_digest(demo):
         raise ValueError(
             f"{path}: trained on demonstration {payload['demo']['name']!r} "

@@ -170,6 +170,9 @@ class ClonedPrior:
                 start = time.perf_counter()
                 probs = self.policy.of_signature(signature)
                 self.inference_s += time.perf_counter() - start
+                # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
+                # sums are exact, so this cumulative and every draw from it are the same on
+                # every machine; the last is 1 whatever policy is asked
                 cum = list(accumulate(probs))
                 cum[-1] = 1.0
                 self.policy.cache[signature] = cum
@@ -206,7 +209,13 @@ class ClonedPrior:
         return self.fallback.draw(node, state, iteration, u)
 
     def stats(self) -> dict:
+        meta = getattr(self.policy, "meta", {})
         return {
+            # which policy drew: its checkpoint's name (the hash of demo + bc recipe), the hash
+            # of its weights, and whether the package shipped it or this machine trained it
+            "bc_checkpoint": meta.get("checkpoint"),
+            "bc_checkpoint_weights": meta.get("weights"),
+            "bc_checkpoint_source": meta.get("source"),
             "bc_view_cache_hits": self.hits,
             # views first met in this run but cached from an earlier run of this process
             "bc_view_cache_shared_hits": self.shared_hits,
