@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup run test test-slow lint format bench figures clean
+.PHONY: setup run test test-slow lint format bench golden figures clean
 
 setup: $(STAMP)
 
@@ -36,6 +36,11 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m carrt.bench $(ARGS)
+
+# Rewrite the golden records (tests/golden/records.json), which tests/test_golden.py checks on
+# every machine: only on purpose, after a change meant to move results; say why in the commit.
+golden: $(STAMP)
+	$(PY) tests/golden/golden.py
 
 # The paper's experiments (experiments/figure/*.yaml), resumable: a run whose complete run dir
 # exists is not run again. `make figures SCALE=smoke` runs a small version in a few minutes.

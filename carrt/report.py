@@ -4,19 +4,35 @@ Reads `summary.csv` and `comparisons.csv` of an aggregated experiment dir (`make
 them) and writes REPORT.md: our numbers beside the paper's, the figures, and a discussion whose
 every number is computed here. Nothing in it is typed in but the paper's own numbers
 (ARCHITECTURE.md lists them, with the section they come from).
+
+Its header says what it was made from (`provenance`): the code, by the git trees of the
+directories that make the runs (`git rev-parse HEAD:carrt`, ...), which, unlike the commit's
+hash, do not move when REPORT.md itself is committed, so that a fresh clone regenerates the
+same line; the cloned policies' checkpoints, as the CA-RRT run records name them; and, on lines
+marked as this machine's, the packages installed, the CPU and the BLAS kernel, which are the
+only lines expected to differ when another machine regenerates the report.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import platform
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
 import pandas as pd
 
+from carrt import records
 from carrt.records import atomic_write
+
+ROOT = Path(__file__).resolve().parents[1]
+# what makes the runs: the package, its configs, the experiments and the command that sweeps
+# them, the pinned dependencies (not experiments/REPORT.md or its figures: they are the output)
+CODE = ("carrt", "conf", "experiments/figure", "Makefile", "pyproject.toml")
+MACHINE = "*(this machine)*"
 
 # The paper's numbers (Sec. V), per env: median iterations to saturate (or to the second room on
 # CascadingLockDoor), and the reduction of CA-RRT against weighted RRT.
@@ -82,7 +98,113 @@ def _comparison(comparisons: pd.DataFrame, env: str, metric: str) -> pd.Series |
     return None if rows.empty else rows.iloc[0]
 
 
-def build(agg_dir: Path, figures_dir: Path, out: Path, command: str) -> str:
+def _git(*args: str) -> str | None:
+    try:
+        done = subprocess.run(
+            ["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=30, check=True
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip()
+
+
+def code_identity() -> str:
+    """The git object of each of CODE at HEAD, and whether the work tree differs from it."""
+    trees = [(path, _git("rev-parse", f"HEAD:{path}")) for path in CODE]
+    if any(tree is None for _, tree in trees):
+        return "not a git checkout: the code is not identified"
+    dirty = _git("status", "--porcelain", "--", *CODE)
+    text = ", ".join(f"`{path}` {tree[:12]}" for path, tree in trees)
+    if dirty:
+        text += " **with uncommitted changes** to " + ", ".join(
+            sorted({line[3:] for line in dirty.splitlines()})
+        )
+    return text
+
+
+def checkpoints(runs_dir: Path) -> list[str]:
+    """One line per cloned policy the CA-RRT runs under `runs_dir` used, from their records."""
+    from carrt.aggregate import find_run_dirs
+
+    used: dict[tuple, int] = {}
+    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
+    if not run_dirs:
+        return [f"  - not known: no run records under `{runs_dir}` (give them with --runs)"]
+    for run_dir in run_dirs:
+        record = records.read_record(run_dir)
+        config, extras = record.get("config") or {}, record.get("extras") or {}
+        if "bc_view_cache_misses" not in extras:  # a planner without a cloned policy
+            continue
+        key = (
+            (config.get("demo") or {}).get("name"),
+            (config.get("bc") or {}).get("name"),
+            extras.get("bc_checkpoint"),
+            extras.get("bc_checkpoint_weights"),
+            extras.get("bc_checkpoint_source"),
+        )
+        used[key] = used.get(key, 0) + 1
+    lines = []
+    for (demo, bc, name, weights, source), runs in sorted(used.items(), key=str):
+        if name is None:
+            lines.append(f"  - {demo} x {bc}: not recorded ({runs} runs of an older record)")
+            continue
+        if source == "shipped":
+            where = "shipped with the package"
+        else:  # trained where the runs ran: its weights, and so these runs, are that machine's
+            where = f"{MACHINE} trained by the runs' machine ({source}), not shipped"
+        lines.append(
+            f"  - {demo} x {bc}: checkpoint `{name}`, weights `{weights}`, {where} ({runs} runs)"
+        )
+    return lines or ["  - none: no run used a cloned policy"]
+
+
+def machine() -> list[str]:
+    """The facts of this machine that a run's arithmetic could see: CPU, BLAS, packages."""
+    import numpy  # noqa: F401  (loads the BLAS that threadpoolctl reports)
+    from threadpoolctl import threadpool_info
+
+    from carrt.run import versions
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    blas = [
+        f"{lib.get('internal_api')} {lib.get('version')}, architecture "
+        f"{lib.get('architecture', 'not reported')}"
+        for lib in threadpool_info()
+        if lib.get("user_api") == "blas"
+    ]
+    packages = ", ".join(f"{k} {v}" for k, v in versions().items())
+    return [
+        f"- {MACHINE} CPU: {cpu} ({platform.machine()}, {platform.system()})",
+        f"- {MACHINE} BLAS (numpy's): {'; '.join(blas) or 'none found'}",
+        f"- {MACHINE} packages: {packages}",
+    ]
+
+
+def provenance(runs_dir: Path) -> list[str]:
+    return [
+        "## What it was made from",
+        "",
+        f"Lines marked {MACHINE} differ from one machine to another; no other line of this "
+        'report should (README, "What reproduces where").',
+        "",
+        f"- code: {code_identity()} (`git rev-parse HEAD:<path>`)",
+        "- cloned policies, as the CA-RRT run records name them:",
+        *checkpoints(runs_dir),
+        *machine(),
+        "",
+    ]
+
+
+def build(
+    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+) -> str:
     summary = pd.read_csv(agg_dir / "summary.csv")
     comparisons = pd.read_csv(agg_dir / "comparisons.csv")
     runs = int(summary.runs.sum())
@@ -94,6 +216,7 @@ def build(agg_dir: Path, figures_dir: Path, out: Path, command: str) -> str:
         "except the paper's, which come from its Sec. V. Percentiles are the paper's 5th/95th; "
         "a run that never saturated counts as beyond the budget.",
         "",
+        *provenance(agg_dir if runs_dir is None else runs_dir),
         "## CA-RRT against weighted RRT",
         "",
         "| figure | env | metric | ours: CA-RRT | ours: weighted RRT | ours: reduction [95% CI] "
@@ -195,6 +318,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("agg_dir", type=Path, help="an aggregated experiment dir")
     parser.add_argument("--figures", type=Path, default=None, help="where the PNGs are")
     parser.add_argument("--out", type=Path, default=Path("experiments"))
+    parser.add_argument(
+        "--runs", type=Path, default=None, help="the run dirs aggregated (default: agg_dir)"
+    )
     args = parser.parse_args(argv)
     if not (args.agg_dir / "summary.csv").exists():
         print(
@@ -207,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         Path("outputs/figures") if args.out == Path("experiments") else args.agg_dir / "figures"
     )
     command = "python -m carrt.report " + " ".join(argv if argv is not None else sys.argv[1:])
-    text = build(args.agg_dir, figures, args.out, command)
+    text = build(args.agg_dir, figures, args.out, command, args.runs)
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write(args.out / "REPORT.md", lambda tmp: tmp.write_text(text))
     print(f"wrote {args.out / 'REPORT.md'}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections import deque
 from pathlib import Path
 
@@ -11,8 +12,8 @@ import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from carrt.bc import PaperCNN, ensure_checkpoint, load_model, load_policy
-from carrt.bc.checkpoint import CheckpointError, checkpoint_name
+from carrt.bc import PaperCNN, checkpoint, ensure_checkpoint, load_model, load_policy, ship
+from carrt.bc.checkpoint import CheckpointError, checkpoint_name, shipped_manifest, weights_digest
 from carrt.bc.dataset import mirror, replay_views
 from carrt.bc.train import train
 from carrt.demos import Demonstration
@@ -178,6 +179,83 @@ def test_checkpoint_of_another_network_shape_fails_naming_the_file(demo, models,
         load_policy(demo, BC, tmp_path)
     assert str(path) in str(err.value) and "python -m carrt.train" in str(err.value)
     assert path.read_bytes() == before
+
+
+# -- shipped policies -----------------------------------------------------------------------------
+
+FIGURES = sorted(p.stem for p in (Path(__file__).parents[1] / "experiments/figure").glob("*.yaml"))
+
+
+def compose_figure(figure: str):
+    from hydra import compose, initialize_config_dir
+
+    conf = str(Path(__file__).parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        return compose(config_name="config", overrides=[f"+figure={figure}", "planner=ca_rrt"])
+
+
+@pytest.mark.parametrize("figure", FIGURES)
+def test_every_experiments_policy_ships_with_the_package(figure):
+    from carrt.bc.train import as_demo, as_dict
+
+    cfg = compose_figure(figure)
+    name = checkpoint_name(as_demo(cfg.planner.policy.demo), as_dict(cfg.planner.policy.bc))
+    assert name in shipped_manifest(), (
+        f"{figure}'s CA-RRT policy {name} is not shipped: run `python -m carrt.bc.ship`"
+    )
+    assert (checkpoint.SHIPPED_DIR / name).is_file()
+
+
+def test_the_shipped_policies_are_whole_and_none_is_stale():
+    assert ship.problems() == []
+    for name, entry in shipped_manifest().items():
+        _, payload = load_model(checkpoint.SHIPPED_DIR / name)
+        assert payload["weights"] == entry["weights"]
+        assert payload["bc"]["name"] == entry["bc"] and payload["demo"]["name"] == entry["demo"]
+
+
+def test_a_shipped_checkpoint_wins_over_models_dir_and_the_record_names_it(tmp_path):
+    from carrt.bc.ship import recipe
+
+    demo, bc = recipe("dual_hallway", "cnn")
+    name = checkpoint_name(demo, bc)
+    (tmp_path / name).write_bytes(b"trained on some other machine")
+    assert ensure_checkpoint(demo, bc, tmp_path) == checkpoint.SHIPPED_DIR / name
+    policy = load_policy(demo, bc, tmp_path)
+    assert policy.meta["source"] == "shipped" and policy.meta["checkpoint"] == Path(name).stem
+    assert policy.meta["weights"] == shipped_manifest()[name]["weights"]
+    _, result = run_ca(policy, DUAL, 1, 0)
+    assert result.extras["bc_checkpoint"] == Path(name).stem
+    assert result.extras["bc_checkpoint_weights"] == policy.meta["weights"]
+    assert result.extras["bc_checkpoint_source"] == "shipped"
+
+
+def test_a_trained_checkpoint_is_named_in_the_record_as_trained(demo, models, policy):
+    _, result = run_ca(policy, DUAL, 1, 0)
+    payload = torch.load(models / checkpoint_name(demo, BC), weights_only=False)
+    assert result.extras["bc_checkpoint"] == Path(checkpoint_name(demo, BC)).stem
+    assert result.extras["bc_checkpoint_weights"] == weights_digest(payload["state_dict"])
+    assert result.extras["bc_checkpoint_source"] == "models_dir"
+
+
+def test_a_shipped_checkpoint_whose_weights_are_not_the_manifests_is_refused(
+    demo, models, policy, tmp_path, monkeypatch
+):
+    """A damaged package: refused, named, left as it is."""
+    name = checkpoint_name(demo, BC)
+    shipped_dir = tmp_path / "data"
+    shipped_dir.mkdir()
+    (shipped_dir / name).write_bytes((models / name).read_bytes())
+    manifest = {name: {"weights": "0123456789abcdef"}}
+    (shipped_dir / "manifest.json").write_text(json.dumps(manifest))
+    monkeypatch.setattr(checkpoint, "SHIPPED_DIR", shipped_dir)
+    monkeypatch.setattr(checkpoint, "MANIFEST", shipped_dir / "manifest.json")
+    before = (shipped_dir / name).read_bytes()
+    assert ensure_checkpoint(demo, BC, models) == shipped_dir / name
+    with pytest.raises(CheckpointError, match="0123456789abcdef") as err:
+        load_model(shipped_dir / name, demo)
+    assert str(shipped_dir / name) in str(err.value) and "python -m carrt.bc.ship" in str(err.value)
+    assert (shipped_dir / name).read_bytes() == before
 
 
 # -- cached inference -----------------------------------------------------------------------------

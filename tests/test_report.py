@@ -1,0 +1,106 @@
+"""REPORT.md's header: what the report was made from, machine-specific lines marked apart."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from carrt import report
+from carrt.bc.checkpoint import shipped_manifest
+from carrt.run import run
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def make_cfg(*overrides: str, models_dir: Path):
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(
+            config_name="config",
+            overrides=["progress=false", f"models_dir={models_dir}", *overrides],
+        )
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory) -> tuple[Path, Path]:
+    """(runs, aggregate) of a small CA-RRT and weighted RRT sweep, the aggregate apart."""
+    top = tmp_path_factory.mktemp("experiment")
+    for planner in ("weighted_rrt", "ca_rrt"):
+        for seed in (0, 1):
+            cfg = make_cfg(
+                f"planner={planner}", f"seed={seed}", "budget=2000", models_dir=top / "models"
+            )
+            run(cfg, top / "runs" / planner / f"seed={seed}")
+    done = subprocess.run(
+        [sys.executable, "-m", "carrt.aggregate", str(top / "runs"), "--out", str(top / "agg")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    return top / "runs", top / "agg"
+
+
+def header(text: str) -> list[str]:
+    lines = text.splitlines()
+    start = lines.index("## What it was made from")
+    return lines[start : lines.index("## CA-RRT against weighted RRT")]
+
+
+def test_the_header_names_the_code_the_policies_and_the_machine(experiment, tmp_path):
+    runs, agg = experiment
+    assert report.main([str(agg), "--out", str(tmp_path), "--runs", str(runs)]) == 0
+    lines = header((tmp_path / "REPORT.md").read_text())
+    code = next(line for line in lines if line.startswith("- code:"))
+    tree = subprocess.run(
+        ["git", "rev-parse", "HEAD:carrt"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    if tree:  # a git checkout
+        assert f"`carrt` {tree[:12]}" in code and "`conf`" in code
+    (name, entry), *_ = [
+        (n, e) for n, e in shipped_manifest().items() if e["demo"] == "dual_hallway"
+    ]
+    policy = next(line for line in lines if "dual_hallway x cnn" in line)
+    assert Path(name).stem in policy and entry["weights"] in policy
+    assert "shipped with the package (2 runs)" in policy
+    machine = [line for line in lines if report.MACHINE in line]
+    assert any("CPU:" in line for line in machine) and any("BLAS" in line for line in machine)
+    assert not any(report.MACHINE in line for line in (code, policy))
+
+
+def test_only_the_lines_marked_as_the_machines_change_with_the_machine(
+    experiment, tmp_path, monkeypatch
+):
+    runs, agg = experiment
+    args = [str(agg), "--out", str(tmp_path), "--runs", str(runs)]
+    assert report.main(args) == 0
+    a = (tmp_path / "REPORT.md").read_text().splitlines()
+    monkeypatch.setattr(report.platform, "machine", lambda: "riscv128")
+    monkeypatch.setattr(report.platform, "processor", lambda: "another CPU")
+    monkeypatch.setattr(report, "Path", _NoCpuinfo)
+    assert report.main(args) == 0
+    b = (tmp_path / "REPORT.md").read_text().splitlines()
+    assert len(a) == len(b)
+    changed = [(x, y) for x, y in zip(a, b, strict=True) if x != y]
+    assert changed and all(report.MACHINE in x and report.MACHINE in y for x, y in changed)
+    assert any("another CPU" in y for _, y in changed)
+
+
+class _NoCpuinfo(type(Path())):
+    """A Path on which /proc/cpuinfo cannot be read, as on a machine without it."""
+
+    def read_text(self, *args, **kwargs):
+        if str(self) == "/proc/cpuinfo":
+            raise OSError("no /proc here")
+        return super().read_text(*args, **kwargs)
+
+
+def test_without_the_run_records_the_header_says_so(experiment, tmp_path):
+    _, agg = experiment
+    assert report.main([str(agg), "--out", str(tmp_path)]) == 0
+    lines = header((tmp_path / "REPORT.md").read_text())
+    assert any("no run records under" in line and "--runs" in line for line in lines)
