@@ -1,4 +1,5 @@
-"""Behaviour cloning: the paper's network, its dataset, training and cached inference."""
+"""Behaviour cloning: the paper's network, its dataset, training, the shipped policies
+(`carrt/bc/data/`, `python -m carrt.bc.ship`) and cached inference."""
 
 from carrt.bc.model import PaperCNN
 from carrt.bc.policy import ClonedPolicy, load_policy

@@ -41,6 +41,11 @@ def recipe(demo: str, bc: str) -> tuple[Any, dict[str, Any]]:
     """The demonstration and resolved bc config that conf/ composes for these names."""
     from hydra import compose, initialize_config_dir
 
+    if not CONF.is_dir():
+        raise FileNotFoundError(
+            f"{CONF}: no such directory: the shipped policies are made from a checkout of the "
+            "carrt repository (its conf/), not from an installed package"
+        )
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"demo={demo}", f"bc={bc}"])
     return as_demo(cfg.demo), as_dict(cfg.bc)
