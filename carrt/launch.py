@@ -144,8 +144,13 @@ def run_local(plan: Plan, n_jobs: int, interactive: bool | None = None) -> Progr
     return progress
 
 
+def _terminated(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], None]) -> None:
     pool = ProcessPoolExecutor(workers, mp_context=_context(), initializer=_worker_init)
+    previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         pending = {pool.submit(jobs.execute_batch, batch): batch for batch in batches}
         while pending:
@@ -159,8 +164,15 @@ def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], No
                 for outcome in outcomes:
                     report(outcome)
     except BaseException:
+        # interrupted (Ctrl-C, SIGTERM) or failing: no worker outlives the sweep; a job it
+        # was running leaves no record, so the next sweep runs it again
+        workers = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
+        for process in workers:
+            process.terminate()
         raise
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     pool.shutdown()
 
 

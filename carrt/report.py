@@ -117,7 +117,7 @@ def code_identity() -> str:
     text = ", ".join(f"`{path}` {tree[:12]}" for path, tree in trees)
     if dirty:
         text += " **with uncommitted changes** to " + ", ".join(
-            sorted({line[3:] for line in dirty.splitlines()})
+            sorted({line[2:].strip() for line in dirty.splitlines()})
         )
     return text
 

@@ -1,0 +1,59 @@
+"""What a sweep shows while it runs, and how many workers it takes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from carrt import launch
+from carrt.jobs import Outcome, Plan
+
+
+def plan(tmp_path: Path, to_run: int, complete: int = 0) -> Plan:
+    return Plan(
+        sweep_dir=tmp_path,
+        total=to_run + complete,
+        to_run=[object()] * to_run,
+        complete=[tmp_path / str(i) for i in range(complete)],
+    )
+
+
+def outcomes(n: int, failed: int = 0) -> list[Outcome]:
+    ran = [Outcome(i, "ran", f"run {i} done") for i in range(n - failed)]
+    return ran + [Outcome(n + i, "failed", f"FAILED job {i}") for i in range(failed)]
+
+
+def test_a_terminal_shows_one_bar_for_the_whole_sweep(tmp_path, capfd):
+    progress = launch.Progress(plan(tmp_path, 3, complete=2), "2 workers", interactive=True)
+    for outcome in outcomes(3, failed=1):
+        progress.report(outcome)
+    progress.close()
+    out, err = capfd.readouterr()
+    assert "5 jobs, 2 complete already (not run again), 3 to run on 2 workers" in out
+    assert "5 jobs: 2 complete already, 2 ran, 1 failed" in out
+    assert "run 0 done" not in out and "run 0 done" not in err  # the bar, not a line per job
+    assert "3/3" in err and "failed=1" in err and "FAILED job 0" in err
+
+
+def test_piped_a_line_per_job(tmp_path, capfd):
+    progress = launch.Progress(plan(tmp_path, 3), "1 worker", interactive=False)
+    for outcome in outcomes(3, failed=1):
+        progress.report(outcome)
+    progress.close()
+    out, err = capfd.readouterr()
+    assert out.count(" done\n") == 2 and "FAILED job 0" in err
+    assert "3/3" not in err
+    assert out.splitlines()[-1].endswith("3 jobs: 0 complete already, 2 ran, 1 failed")
+
+
+@pytest.mark.parametrize("bad", [0, 1.5, "two", True])
+def test_a_bad_worker_count_is_named(bad):
+    with pytest.raises(ValueError, match=f"n_jobs={bad!r} is not valid"):
+        launch.workers_for(bad)
+
+
+def test_negative_counts_leave_cores_free():
+    cores = launch.workers_for(-1)
+    assert cores >= 1 and launch.workers_for(3) == 3
+    assert launch.workers_for(-2) == max(1, cores - 1)
