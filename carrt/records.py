@@ -85,7 +85,10 @@ def write_discoveries(path: Path, rows: list[tuple[int, int, int]]) -> None:
 
     table = np.asarray(rows, dtype=np.int64).reshape(-1, len(DISCOVERY_COLUMNS))
     frame = pa.table({name: table[:, i] for i, name in enumerate(DISCOVERY_COLUMNS)})
-    atomic_write(path, lambda tmp: pq.write_table(frame, tmp))
+    buffer = pa.BufferOutputStream()  # in memory: pyarrow's own file opening costs more
+    pq.write_table(frame, buffer)
+    data = buffer.getvalue().to_pybytes()
+    atomic_write(path, lambda tmp: tmp.write_bytes(data))
 
 
 def read_record(run_dir: Path) -> dict[str, Any]:

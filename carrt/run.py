@@ -56,6 +56,7 @@ def planner_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(PLANNER_STREAM,)))
 
 
+_FROZEN = False  # whether this process froze what an earlier run left (see explore)
 _VERSIONS: dict[str, str] = {}  # once per process (a plain dict: launchers pickle `main`)
 
 
@@ -110,6 +111,22 @@ def _reachable(env: gym.Env, env_id: str, kwargs: dict, instance: int) -> frozen
     return _REACHABLE[key]
 
 
+# The planners' configs a process has built planners from: instantiate copies what it is given,
+# so that the DictConfig of a config a worker meets again is made once.
+_PLANNER_CONFIGS: dict[str, DictConfig] = {}
+
+
+def _planner_config(planner: Mapping[str, Any]) -> DictConfig:
+    if isinstance(planner, DictConfig):
+        return planner
+    key = json.dumps(planner, sort_keys=True, default=str)
+    if key not in _PLANNER_CONFIGS:
+        if len(_PLANNER_CONFIGS) >= _REACHABLE_KEPT:
+            _PLANNER_CONFIGS.pop(next(iter(_PLANNER_CONFIGS)))
+        _PLANNER_CONFIGS[key] = OmegaConf.create(planner)
+    return _PLANNER_CONFIGS[key]
+
+
 def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
     # `__main__` and never runs this module's imports, and the import registers the paper's ids.
@@ -133,7 +150,7 @@ def explore(
     budget = _positive_int("budget", cfg["budget"])
     seed = _non_negative_int("seed", cfg["seed"])
     problem = build_problem(cfg)
-    planner = hydra.utils.instantiate(cfg["planner"], _convert_="all")
+    planner = hydra.utils.instantiate(_planner_config(cfg["planner"]), _convert_="all")
     bar = None
     if show_progress:
         from tqdm import tqdm
@@ -150,9 +167,12 @@ def explore(
     # What exists now (torch, the policy, the problem) lives as long as the run: out of the
     # collector's sight, a full collection during the run is cheap. In a worker that runs many
     # jobs, what the earlier ones left is collected first, so that it is not kept forever.
-    if gc.get_freeze_count():
+    # (a flag of ours: gc.get_freeze_count walks every frozen object)
+    global _FROZEN
+    if _FROZEN:
         gc.collect()
     gc.freeze()
+    _FROZEN = True
     start = time.perf_counter()
     try:
         result = planner.explore(

@@ -457,6 +457,29 @@ def load_demo(
     """
     root = find_demo(name)
     data_dir = root / DATA_SUBDIR
+    # the same files, asked for alike, give the same demonstration: sweep workers load it once
+    # (a replayed verification costs as much as a short run)
+    key = (str(root.resolve()), _stamp(data_dir), env_id, instance, verify)
+    if key in _LOADED:
+        return _LOADED[key]
+    demo = _load(name, root, data_dir, env_id, instance, verify)
+    _LOADED[key] = demo
+    return demo
+
+
+_LOADED: dict[tuple, Demonstration] = {}
+
+
+def _stamp(data_dir: Path) -> tuple:
+    """What identifies a dataset's files on disk: each file's name, size and modification."""
+    if not data_dir.is_dir():
+        return ()
+    return tuple(
+        (p.name, p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(data_dir.iterdir())
+    )
+
+
+def _load(name, root: Path, data_dir: Path, env_id, instance, verify: bool) -> Demonstration:
     fix = _fix_for(str(name), root)
     metadata = _read_metadata(data_dir, fix)
     meta = metadata["carrt"]
