@@ -176,6 +176,15 @@ def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], No
     pool.shutdown()
 
 
+def check_runs_per_task(runs_per_task) -> int:
+    if isinstance(runs_per_task, bool) or not isinstance(runs_per_task, int) or runs_per_task < 1:
+        raise ValueError(
+            f"hydra.launcher.runs_per_task={runs_per_task!r} is not valid: it must be a positive "
+            "integer (the runs each array task runs, one after the other)"
+        )
+    return runs_per_task
+
+
 def run_submitit(
     plan: Plan,
     *,
@@ -188,11 +197,7 @@ def run_submitit(
 ) -> Progress:
     import submitit
 
-    if isinstance(runs_per_task, bool) or not isinstance(runs_per_task, int) or runs_per_task < 1:
-        raise ValueError(
-            f"hydra.launcher.runs_per_task={runs_per_task!r} is not valid: it must be a positive "
-            "integer (the runs each array task runs, one after the other)"
-        )
+    check_runs_per_task(runs_per_task)
     batches = jobs.batches(plan.to_run, runs_per_task)
     progress = Progress(
         plan, f"{len(batches)} {cluster} task(s) of <= {runs_per_task}", interactive

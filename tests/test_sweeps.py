@@ -255,3 +255,24 @@ def test_coverage_is_drawn_on_demand_for_a_sweeps_run(tmp_path):
     assert drawn.returncode == 1 and "nothing" in drawn.stderr
     assert drawn.stdout.strip() == str(run_dir / records.COVERAGE)
     assert (run_dir / records.COVERAGE).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "args, named",
+    [
+        (["hydra.launcher.n_jobs=0"], "hydra.launcher.n_jobs=0"),
+        (["hydra/launcher=slurm", "hydra.launcher.runs_per_task=0"], "runs_per_task=0"),
+        (["hydra/launcher=slurm", "hydra.launcher.cluster=moon"], "cluster='moon'"),
+    ],
+)
+def test_a_bad_launcher_setting_is_one_line_and_runs_nothing(tmp_path, args, named):
+    proc = subprocess.run(
+        sweep(tmp_path, "planner=rrt", "seed=0,1", "budget=50", *args),
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert named in proc.stderr and "Traceback" not in proc.stderr
+    assert not list(tmp_path.glob("**/" + records.RUN_JSON))

@@ -13,6 +13,7 @@ launches.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -42,6 +43,11 @@ class CarrtLauncher(Launcher):
         from carrt import jobs
 
         assert self.config is not None and self.hydra_context is not None
+        try:
+            self.check()
+        except ValueError as e:  # bad input: one line, before anything is composed or run
+            print(f"carrt.run: error: {e}", file=sys.stderr)
+            sys.exit(2)
         plan = jobs.plan(
             self.hydra_context.config_loader, self.config, job_overrides, initial_job_idx
         )
@@ -55,12 +61,20 @@ class CarrtLauncher(Launcher):
             returns.append(ret)
         return returns
 
+    def check(self) -> None:
+        """Refuse a launcher setting that cannot work (ValueError naming it)."""
+
     def dispatch(self, plan) -> None:
         raise NotImplementedError
 
 
 class LocalLauncher(CarrtLauncher):
     """Worker processes on this machine: `hydra.launcher.n_jobs` of them (-1: one per core)."""
+
+    def check(self) -> None:
+        from carrt import launch
+
+        launch.workers_for(self.params.get("n_jobs", -1))
 
     def dispatch(self, plan) -> None:
         from carrt import launch
@@ -70,6 +84,17 @@ class LocalLauncher(CarrtLauncher):
 
 class SlurmLauncher(CarrtLauncher):
     """A submitit job array whose every task runs `hydra.launcher.runs_per_task` runs."""
+
+    def check(self) -> None:
+        from carrt import launch
+
+        launch.check_runs_per_task(self.params.get("runs_per_task"))
+        clusters = ("slurm", "local", "debug")
+        if self.params.get("cluster") not in clusters:
+            raise ValueError(
+                f"hydra.launcher.cluster={self.params.get('cluster')!r} is not valid: choose "
+                "slurm, local (local processes) or debug (in this process)"
+            )
 
     def dispatch(self, plan) -> None:
         from carrt import launch
