@@ -13,6 +13,7 @@ without building a DictConfig per job.
 
 from __future__ import annotations
 
+import difflib
 import gc
 import hashlib
 import importlib
@@ -127,6 +128,48 @@ def _planner_config(planner: Mapping[str, Any]) -> DictConfig:
     return _PLANNER_CONFIGS[key]
 
 
+def make_env(env_id: str, kwargs: Mapping[str, Any], instance: int) -> gym.Env:
+    """The env of `env_id` built with `kwargs` and reset to `instance`; ValueError naming the bad
+    value (and what would be valid) when it cannot be: an unknown id, an env that is no
+    minigrid game, parameters the env refuses."""
+    from minigrid.minigrid_env import MiniGridEnv
+
+    if env_id not in gym.registry:
+        games = sorted(k for k in gym.registry if _is_minigrid_id(k))
+        near = difflib.get_close_matches(str(env_id), games, n=3, cutoff=0.6)
+        hint = f"did you mean {', '.join(near)}? " if near else ""
+        raise ValueError(
+            f"env.id={env_id!r} is not a registered env: {hint}choose a minigrid game, one of "
+            f"carrt's ({', '.join(k for k in games if k.startswith('CARRT/'))}) or any of "
+            f"minigrid's {sum(k.startswith('MiniGrid') for k in games)} MiniGrid-* ids"
+        )
+    try:
+        env = gym.make(env_id, **kwargs)
+    except (TypeError, ValueError, AssertionError, gym.error.Error) as e:
+        raise ValueError(
+            f"env.id={env_id!r} with env.kwargs={dict(kwargs)!r} cannot be built: "
+            f"{type(e).__name__}: {str(e) or 'the env refuses these parameters'}"
+        ) from None  # the message says it all: no traceback of the env's
+    if not isinstance(env.unwrapped, MiniGridEnv):
+        raise ValueError(
+            f"env.id={env_id!r} is {type(env.unwrapped).__name__}, not a minigrid game "
+            "(MiniGridEnv): carrt explores minigrid games (a CARRT/* or MiniGrid-* id)"
+        )
+    try:
+        env.reset(seed=instance)
+    except (TypeError, ValueError, AssertionError) as e:
+        raise ValueError(
+            f"env.id={env_id!r} with env.kwargs={dict(kwargs)!r} cannot make instance "
+            f"{instance}: {type(e).__name__}: {str(e) or 'the env refuses these parameters'}"
+        ) from None  # the message says it all: no traceback of the env's
+    return env
+
+
+def _is_minigrid_id(env_id: str) -> bool:
+    entry = str(gym.registry[env_id].entry_point)
+    return env_id.startswith(("MiniGrid", "BabyAI", "CARRT/")) or "minigrid" in entry
+
+
 def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
     # `__main__` and never runs this module's imports, and the import registers the paper's ids.
@@ -135,8 +178,7 @@ def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     cfg = resolved(cfg)
     instance = _non_negative_int("instance", cfg["instance"])
     env_id, kwargs = cfg["env"]["id"], cfg["env"]["kwargs"]
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=instance)
+    env = make_env(env_id, kwargs, instance)
     sim = Simulator(env)
     reachable = _reachable(env, env_id, kwargs, instance)
     return Problem(sim=sim, env_id=env_id, instance=instance, reachable=reachable)

@@ -272,3 +272,30 @@ def test_stock_minigrid_env_from_the_command_line(tmp_path):
         records.read_discoveries(run_dir), records.read_discoveries(tmp_path / "in_process")
     )
     assert same["iterations"] == record["iterations"]
+
+
+@pytest.mark.parametrize(
+    "overrides, named",
+    [
+        (["env.id=MiniGrid-Nope-v0"], ["env.id='MiniGrid-Nope-v0'", "CARRT/DualHallway-v0"]),
+        (["env.id=MiniGrid-DoorKey-8x8"], ["did you mean MiniGrid-DoorKey-8x8-v0"]),
+        (["env.id=CartPole-v1"], ["env.id='CartPole-v1'", "not a minigrid game"]),
+        (
+            ["env.id=MiniGrid-Empty-5x5-v0", "+env.kwargs.size=2"],
+            ["env.kwargs={'size': 2}", "cannot be built"],
+        ),
+        (
+            ["env.id=MiniGrid-Empty-5x5-v0", "+env.kwargs.nope=2"],
+            ["env.kwargs={'nope': 2}", "unexpected keyword argument 'nope'"],
+        ),
+    ],
+)
+def test_a_bad_env_is_one_line_naming_it(tmp_path, overrides, named):
+    run_dir = tmp_path / "run"
+    proc = cli("env=minigrid", *overrides, "budget=10", f"hydra.run.dir={run_dir}")
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr
+    (line,) = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert line.startswith("carrt.run: error: ")
+    assert all(text in line for text in named), line
+    assert not (run_dir / records.RUN_JSON).exists()
