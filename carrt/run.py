@@ -37,13 +37,14 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 import carrt.envs  # noqa: F401  (registers the paper's ids)
-from carrt import records
+from carrt import records, schema
 from carrt.cli import hydra_argv
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
 from carrt.sim import Simulator
 from carrt.sweep import clear_failure, record_failure
 
+schema.register()  # (also at Hydra's plugin scan: every process that composes has it)
 PACKAGES = ("carrt", "minigrid", "gymnasium", "numpy", "torch", "hydra-core", "pandas")
 # Independent streams from one seed: the map instance is minigrid's own seeding of `instance`;
 # the planner draws from this spawn of the seed.

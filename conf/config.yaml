@@ -2,6 +2,8 @@
 #   python -m carrt.run planner=rrt env=sideways seed=3
 #   python -m carrt.run planner=rrt,weighted_rrt env=sideways -m seed='range(100)'
 defaults:
+  # the schema (carrt/schema.py): Hydra refuses a value of the wrong type when it composes
+  - carrt_config
   - _self_
   - demo: dual_hallway
   - env: dual_hallway

@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException
 
 from carrt import records
 from carrt.planners import RRT, FixedPrior, Problem
@@ -162,8 +163,6 @@ def test_instance_override_changes_the_map_not_the_planner_stream(tmp_path):
     [
         ("budget=-5", "budget=-5"),
         ("budget=0", "budget=0"),
-        ("budget=abc", "budget='abc'"),
-        ("budget=1.5", "budget=1.5"),
         ("seed=-1", "seed=-1"),
         ("instance=-2", "instance=-2"),
     ],
@@ -237,7 +236,31 @@ def test_unknown_group_option_lists_the_valid_ones(tmp_path, group, valid):
 
 
 @pytest.mark.parametrize(
-    "value, text", [("-5", "budget=-5"), ("0", "budget=0"), ("abc", "budget='abc'")]
+    "override",
+    [
+        "budget=abc",
+        "budget=1.5",
+        "seed=0.5",
+        "stop_at_saturation=maybe",
+        "planner.rollouts=1.5",
+        "bc.epochs=many",
+        "demo.instance=x",
+    ],
+)
+def test_a_value_of_the_wrong_type_is_refused_when_composing(override):
+    with pytest.raises(ConfigCompositionException) as info:
+        make_cfg(override, "planner=ca_rrt")
+    assert override.split("=")[0] in str(info.value.__cause__ or info.value)
+
+
+def test_an_unknown_key_of_a_group_is_refused_when_composing():
+    with pytest.raises(ConfigCompositionException, match="rollout"):
+        make_cfg("planner=ca_rrt", "planner.rollout=4")  # a typo of planner.rollouts
+
+
+@pytest.mark.parametrize(
+    "value, text",
+    [("-5", "budget=-5"), ("0", "budget=0"), ("abc", "Value 'abc' of type 'str' could not")],
 )
 def test_invalid_budget_is_refused_on_the_command_line(tmp_path, value, text):
     run_dir = tmp_path / "run"

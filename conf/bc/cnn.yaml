@@ -4,6 +4,9 @@
 # the first convolution reads one 8x8 tile, one map cell, per output; the second is 3x3.
 # `model.kernels=[3,3] model.strides=[2,2]` gives 3x3 stride-2 convolutions over the pixels
 # instead (5x the arithmetic per view).
+defaults:
+  - /schema/bc@_here_: bc  # its keys and their types
+  - _self_
 name: cnn
 model:
   _target_: carrt.bc.PaperCNN

@@ -1,6 +1,9 @@
 # CA-RRT (the paper, Sec. III): seeded by rollouts of a policy cloned from the demonstration's
 # first-person views, then the RRT loop with the policy's smoothed probabilities as its prior,
 # and the hand weights once the smoothing reaches its cutoff.
+defaults:
+  - /schema/planner@_here_: ca_rrt  # its keys and their types
+  - _self_
 _target_: carrt.planners.ca_rrt
 name: ca_rrt
 policy:

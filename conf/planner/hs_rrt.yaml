@@ -4,6 +4,9 @@
 # it sets `instance` to the demonstration's: a sweep over seeds then varies only its random
 # stream (the paper, Sec. V: "HS-RRT was evaluated solely on the one instantiation"). An
 # explicit instance=N on the command line wins, and HS-RRT then refuses any other map.
+defaults:
+  - /schema/planner@planner: seeded_rrt  # its keys and their types
+  - _self_
 instance: ${demo.instance}
 planner:
   _target_: carrt.planners.RRT

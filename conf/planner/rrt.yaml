@@ -1,4 +1,7 @@
 # Vanilla goal-free RRT (Zhan et al. 2018): actions uniform over minigrid's 7.
+defaults:
+  - /schema/planner@_here_: rrt  # its keys and their types
+  - _self_
 _target_: carrt.planners.RRT
 name: rrt
 prior:

@@ -1,0 +1,142 @@
+"""The config's schema: dataclasses in Hydra's ConfigStore that the YAML configs extend, so
+that Hydra itself refuses a value of the wrong type or an unknown key when it composes, with its
+own message (`budget=abc`, `stop_at_saturation=maybe`, `planner.rollouts=1.5`).
+
+What a type cannot say (a budget must be positive, a seed not negative) is checked by the code
+that reads it (`carrt.checks`). `register` is called when Hydra scans its plugins
+(`hydra_plugins/carrt_sweeps/schema.py`), so that every process that composes a config, a
+launcher's worker included, has the schema; `carrt.run` calls it too.
+
+The groups' schemas mirror their YAML keys exactly and add none: a cloned policy's checkpoint is
+named by the hash of its bc config, and a key added here would rename every checkpoint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+
+@dataclass
+class CarrtConfig:
+    """conf/config.yaml: one exploration run (its groups: env, planner, demo, bc, smoothing)."""
+
+    seed: int = 0
+    instance: int = MISSING
+    budget: int = 20000
+    stop_at_saturation: bool = True
+    hand_weights: list[float] = field(default_factory=list)
+    models_dir: str = "outputs/models"
+    progress: bool = True
+    coverage: Any = "auto"  # auto, true or false (checked by carrt.run)
+    figure: str | None = None
+    scale: str = "full"
+    demo: Any = MISSING
+    env: Any = MISSING
+    planner: Any = MISSING
+    bc: Any = MISSING
+    smoothing: Any = MISSING
+
+
+@dataclass
+class RRTConfig:
+    """conf/planner/rrt.yaml, weighted_rrt.yaml: the RRT loop with a prior."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    prior: Any = MISSING
+
+
+@dataclass
+class SeededRRTConfig(RRTConfig):
+    """conf/planner/hs_rrt.yaml: the RRT loop seeded with more than the start."""
+
+    seeder: Any = MISSING
+
+
+@dataclass
+class CARRTConfig:
+    """conf/planner/ca_rrt.yaml."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    policy: Any = MISSING
+    smoothing: Any = MISSING
+    fallback: list[float] = MISSING
+    rollouts: int = MISSING
+    rollout_steps: int = MISSING
+
+
+@dataclass
+class GoExploreConfig:
+    """conf/planner/go_explore.yaml."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    explore_steps: int = MISSING
+    repeat_prob: float = MISSING
+    weights: list[float] | None = None
+
+
+@dataclass
+class OracleConfig:
+    """conf/planner/oracle.yaml."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    max_states: int = MISSING
+
+
+@dataclass
+class DemoConfig:
+    """conf/demo/*.yaml: a shipped or recorded demonstration."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    env_id: str | None = None
+    instance: int | None = None
+
+
+@dataclass
+class ModelConfig:
+    _target_: str = MISSING
+    channels: list[int] = MISSING
+    kernels: list[int] = MISSING
+    strides: list[int] = MISSING
+    hidden: int = MISSING
+    dropout: float = MISSING
+
+
+@dataclass
+class BCConfig:
+    """conf/bc/*.yaml: the network and how it is trained."""
+
+    name: str = MISSING
+    model: ModelConfig = MISSING
+    epochs: int = MISSING
+    batch_size: int = MISSING
+    lr: float = MISSING
+    weight_decay: float = MISSING
+    mirror: bool = MISSING
+    seed: int = MISSING
+
+
+SCHEMAS = {
+    (None, "carrt_config"): CarrtConfig,
+    ("schema/planner", "rrt"): RRTConfig,
+    ("schema/planner", "seeded_rrt"): SeededRRTConfig,
+    ("schema/planner", "ca_rrt"): CARRTConfig,
+    ("schema/planner", "go_explore"): GoExploreConfig,
+    ("schema/planner", "oracle"): OracleConfig,
+    ("schema/demo", "demo"): DemoConfig,
+    ("schema/bc", "bc"): BCConfig,
+}
+
+
+def register() -> None:
+    store = ConfigStore.instance()
+    for (group, name), node in SCHEMAS.items():
+        store.store(group=group, name=name, node=node, provider="carrt")
