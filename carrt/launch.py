@@ -26,6 +26,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from carrt import jobs
+from carrt.checks import integer
 from carrt.jobs import Job, Outcome, Plan
 from carrt.sweep import note_failure
 
@@ -36,7 +37,7 @@ MAX_BATCH = 8
 
 def workers_for(n_jobs: int) -> int:
     """joblib's convention: n > 0 workers, or -1 for every core, -2 for all but one, ..."""
-    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:  # not a range
         raise ValueError(
             f"hydra.launcher.n_jobs={n_jobs!r} is not valid: choose a positive number of "
             "workers, or -1 for one per core (-2 for all cores but one, ...)"
@@ -177,12 +178,8 @@ def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], No
 
 
 def check_runs_per_task(runs_per_task) -> int:
-    if isinstance(runs_per_task, bool) or not isinstance(runs_per_task, int) or runs_per_task < 1:
-        raise ValueError(
-            f"hydra.launcher.runs_per_task={runs_per_task!r} is not valid: it must be a positive "
-            "integer (the runs each array task runs, one after the other)"
-        )
-    return runs_per_task
+    """The runs each array task runs, one after the other: a positive integer."""
+    return integer("hydra.launcher.runs_per_task", runs_per_task, minimum=1)
 
 
 def run_submitit(

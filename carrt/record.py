@@ -28,6 +28,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from carrt.checks import integer
 from carrt.demos import Demonstration, save_demo
 from carrt.demos.shipped import DEMO_INSTANCE
 from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
@@ -198,11 +199,10 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as e:  # Hydra's override and composition errors
         print(f"carrt.record: {e}", file=sys.stderr)
         return EXIT_USAGE
-    instance = cfg.instance
-    if isinstance(instance, bool) or not isinstance(instance, int) or instance < 0:
-        print(
-            f"carrt.record: instance={instance!r} must be a non-negative integer", file=sys.stderr
-        )
+    try:
+        instance = integer("instance", cfg.instance, minimum=0)
+    except ValueError as e:
+        print(f"carrt.record: {e}", file=sys.stderr)
         return EXIT_USAGE
     out = Path(cfg.out or f"outputs/demos/{cfg.env.name}_{instance}")
     if out.exists():

@@ -38,6 +38,7 @@ from omegaconf import DictConfig, OmegaConf
 
 import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt import records, schema
+from carrt.checks import integer
 from carrt.cli import hydra_argv
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
@@ -85,18 +86,6 @@ def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     data = {k: v for k, v in resolved(cfg).items() if k not in UNHASHED}
     text = json.dumps(data, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def _positive_int(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
-        raise ValueError(f"{name}={value!r} is not valid: it must be a positive integer")
-    return value
-
-
-def _non_negative_int(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-        raise ValueError(f"{name}={value!r} is not valid: it must be a non-negative integer")
-    return value
 
 
 # The ground truth of the maps a process has met: the planners of a sweep share a map.
@@ -177,7 +166,7 @@ def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     # (import_module, not an import statement, so that no linter takes it for a duplicate.)
     importlib.import_module("carrt.envs")
     cfg = resolved(cfg)
-    instance = _non_negative_int("instance", cfg["instance"])
+    instance = integer("instance", cfg["instance"], minimum=0)
     env_id, kwargs = cfg["env"]["id"], cfg["env"]["kwargs"]
     env = make_env(env_id, kwargs, instance)
     sim = Simulator(env)
@@ -190,8 +179,8 @@ def explore(
 ) -> tuple[Problem, ExplorationResult, float]:
     """Build the problem and the planner from `cfg` and run it; returns its wall time too."""
     cfg = resolved(cfg)
-    budget = _positive_int("budget", cfg["budget"])
-    seed = _non_negative_int("seed", cfg["seed"])
+    budget = integer("budget", cfg["budget"], minimum=1)
+    seed = integer("seed", cfg["seed"], minimum=0)
     problem = build_problem(cfg)
     planner = hydra.utils.instantiate(_planner_config(cfg["planner"]), _convert_="all")
     bar = None

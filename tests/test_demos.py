@@ -15,7 +15,6 @@ import hydra
 import numpy as np
 import pytest
 from minigrid.core.world_object import Door
-from omegaconf import OmegaConf
 
 import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt import record
@@ -299,8 +298,11 @@ def test_make_refuses_to_overwrite_and_writes_elsewhere(tmp_path):
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
 def test_demo_configs_instantiate(name):
-    cfg = OmegaConf.load(ROOT / "conf" / "demo" / f"{name}.yaml")
-    demo = hydra.utils.instantiate(cfg)
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"demo={name}"])
+    demo = hydra.utils.instantiate(cfg.demo)
     assert isinstance(demo, Demonstration)
     assert (demo.env_id, demo.instance, demo.name) == SHIPPED[name][:2] + (name,)
 

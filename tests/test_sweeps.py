@@ -159,7 +159,10 @@ t = importlib.import_module("carrt.bc.train")  # the module (carrt.bc.train is a
 calls = []
 real = t.train
 t.train = lambda demo, bc: calls.append(1) or real(demo, bc)
-bc = OmegaConf.to_container(OmegaConf.load(sys.argv[2]))
+from hydra import compose, initialize_config_dir
+
+with initialize_config_dir(config_dir=sys.argv[2], version_base="1.3"):
+    bc = OmegaConf.to_container(compose(config_name="config", overrides=["bc=cnn"]).bc)
 bc["epochs"] = 3
 path = t.ensure_checkpoint(load_demo("dual_hallway"), bc, Path(sys.argv[1]))
 print("trained" if calls else "read", path.name)
@@ -168,7 +171,7 @@ print("trained" if calls else "read", path.name)
 
 def test_concurrent_workers_train_a_checkpoint_once(tmp_path):
     models = tmp_path / "models"
-    args = [sys.executable, "-c", CONCURRENT_TRAINING, str(models), str(ROOT / "conf/bc/cnn.yaml")]
+    args = [sys.executable, "-c", CONCURRENT_TRAINING, str(models), str(ROOT / "conf")]
     procs = [subprocess.Popen(args, stdout=subprocess.PIPE, text=True) for _ in range(3)]
     outs = [p.communicate(timeout=300)[0].split() for p in procs]
     assert all(p.returncode == 0 for p in procs)

@@ -41,6 +41,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from carrt.checks import integer
 from carrt.demos.base import Demonstration
 
 FORMAT = "carrt.demo/1"
@@ -194,8 +195,7 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
 
     if demo.source not in SOURCES:
         raise ValueError(f"demo.source={demo.source!r} is not valid: valid sources are {SOURCES}")
-    if isinstance(demo.instance, bool) or not isinstance(demo.instance, int | np.integer):
-        raise ValueError(f"demo.instance={demo.instance!r} is not valid: it must be an integer")
+    integer("demo.instance", demo.instance)
     path = Path(path).expanduser()
     if path.exists() and not overwrite:
         raise FileExistsError(
