@@ -35,6 +35,10 @@ def hydra_argv(argv: Sequence[str]) -> list[str]:
             rest = words[i - 1 :]
             break
         name = word.split("=", 1)[0]
+        if word.startswith("--") and name not in flags:  # argparse's unique abbreviations
+            longer = [flag for flag in flags if flag.startswith(name)]
+            if len({id(flags[flag]) for flag in longer}) == 1:
+                name = longer[0]
         action = flags.get(name) if word.startswith("-") else None
         if action is None:
             overrides.append(word)

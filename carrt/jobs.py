@@ -9,8 +9,9 @@ and derives the others from it, exactly as Hydra would compose them:
   plain `key=value` changes of keys that are no config group (`planner=`, `+figure=`, `~key`,
   `+key=`, `hydra.*` and dict values are part of the group). Hydra applies plain changes after
   the defaults are composed, one `OmegaConf.update` each, in order, and that is what deriving
-  does to the group's config. The second job of every group is also composed the slow way and
-  compared with its derivation; a group where they differ is composed job by job.
+  does to the group's config; a job whose changes do not apply in place (a value of another
+  kind, a wrong type) is composed the slow way, so that Hydra names what is wrong. The
+  equality is the tests' to hold (`tests/test_jobs.py`, field by field against Hydra).
 - A job's **config** is the resolved task config (what the run reads, what its record holds and
   its `config_hash` covers), its **saved** config the unresolved one (`.hydra/config.yaml`) and
   its **hydra** node the unresolved Hydra config with the job's number, overrides and output
@@ -18,7 +19,8 @@ and derives the others from it, exactly as Hydra would compose them:
   same in every job of a group and are resolved once.
 - A job whose run dir already holds its complete record (same config hash) is **complete** and
   is never dispatched; one whose run dir holds another config's record is **refused** (it is
-  left as it is, and the sweep reports it as failed).
+  left as it is, and the sweep reports it as failed), and so is a job whose run dir an earlier
+  job of the same sweep already takes.
 
 `execute` runs one job in a worker (`carrt.run.run` on the job's config, after writing its
 `.hydra/` files) and returns its outcome; it never raises for a failing job.
@@ -38,8 +40,8 @@ import yaml
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import Override, OverrideType
-from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict
-from omegaconf.errors import MissingMandatoryValue
+from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
+from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from carrt import records
 from carrt.run import config_hash
@@ -116,6 +118,8 @@ def _is_plain(override: Override, is_group) -> bool:
     return not isinstance(override.value(), dict)
 
 
+_NOW = re.compile(r"\$\{now:[^${}]*\}")
+_ABSENT = object()
 _SIMPLE = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)\}")
 
 
@@ -164,9 +168,9 @@ def _interpolate(cfg: DictConfig, parts: list) -> str | None:
     out = []
     for part in parts:
         if isinstance(part, tuple):
-            value = OmegaConf.select(cfg, part[0], throw_on_missing=True)
-            if isinstance(value, DictConfig | ListConfig):
-                return None
+            value = OmegaConf.select(cfg, part[0], default=_ABSENT, throw_on_missing=True)
+            if value is _ABSENT or isinstance(value, DictConfig | ListConfig):
+                return None  # OmegaConf resolves it (and names a key that is not there)
             part = str(value)
         out.append(part)
     return "".join(out)
@@ -215,55 +219,67 @@ class _Group:
         container = OmegaConf.to_container(self.cfg, resolve=False, enum_to_str=True)
         self.hydra = container.pop("hydra")
         self.saved = container
-        overridden = {key.split(".", 1)[0] for key in plain_keys}
-        self.volatile = _volatile(container, overridden)
+        self.keys = list(plain_keys)
+        self.overridden = {key.split(".", 1)[0] for key in self.keys}
+        self.volatile = _volatile(container, self.overridden)
         self.constant = {k: _resolve_key(self.cfg, k) for k in container if k not in self.volatile}
-        self.overridden = overridden
-        self.scalars = {k for k in overridden if not isinstance(container.get(k), dict | list)}
-        self.sweep_dir = Path(str(self.cfg.hydra.sweep.dir))
-        self.subdir = _template(self.hydra["sweep"]["subdir"])
         everything = [*_strings(container), *_strings(self.hydra)]
         # the job's overrides in its Hydra node, set only where an interpolation may read them
         self.reads_overrides = any("override" in t for t in everything if "${" in t)
         # `${hydra:...}` reads HydraConfig, which then has to hold each job's own node
         self.reads_hydra_config = any("${hydra:" in t for t in everything)
+        self.subdir = _template(self.hydra["sweep"]["subdir"])
+        # the sweep dir is the same for every job of the group unless it reads what changes
+        # (`${now:...}` is resolved once per sweep: Hydra copies its cache into every job's)
+        sweep_dir = self.hydra["sweep"]["dir"]
+        refs = _references(_NOW.sub("", str(sweep_dir)))
+        self.sweep_dir = None
+        if refs is not None and not refs & (self.volatile | {"hydra"}):
+            self.sweep_dir = Path(str(self.cfg.hydra.sweep.dir))
 
-    def derive(self, num: int, parsed: list[Override], plain: list[Override]) -> Job:
+    def derive(self, num: int, parsed: list[Override], plain: list[Override]) -> Job | None:
+        """The job of these overrides, or None when they do not apply to this group's config
+        in place (the caller composes it the slow way, and Hydra names what is wrong)."""
         cfg = self.cfg
-        for override in plain:
-            OmegaConf.update(cfg, override.key_or_group, override.value(), merge=True)
+        try:
+            for override in plain:
+                OmegaConf.update(cfg, override.key_or_group, override.value(), merge=True)
+        except OmegaConfBaseException:
+            return None
         task = [o.input_line for o in parsed if not o.is_hydra_override()]
         dirname = _overrides_dirname(cfg, [o for o in parsed if not o.is_hydra_override()])
         job_id = f"{self.hydra['job']['name']}_{num}"
-        with open_dict(cfg.hydra):
+        with read_write(cfg.hydra), open_dict(cfg.hydra):
             cfg.hydra.job.num = num
             cfg.hydra.job.id = job_id
             if self.reads_overrides:
                 cfg.hydra.job.override_dirname = dirname
                 cfg.hydra.overrides.task = task
+        if self.reads_hydra_config:  # as Hydra's run_job: the job's node, then its dirs
+            HydraConfig.instance().set_config(cfg)
+        sweep_dir = self.sweep_dir or Path(str(OmegaConf.select(cfg, "hydra.sweep.dir")))
         subdir = _interpolate(cfg, self.subdir) if self.subdir is not None else None
         if subdir is None:
             subdir = str(OmegaConf.select(cfg, "hydra.sweep.subdir"))
-        run_dir = self.sweep_dir / subdir
+        run_dir = sweep_dir / subdir
         output_dir = os.path.abspath(run_dir)
         if self.reads_hydra_config:
-            with open_dict(cfg.hydra):
+            with read_write(cfg.hydra), open_dict(cfg.hydra):
                 cfg.hydra.runtime.output_dir = output_dir
             HydraConfig.instance().set_config(cfg)
         config = {
             k: self.constant[k] if k in self.constant else _resolve_key(cfg, k) for k in self.saved
         }
         saved = dict(self.saved)
-        for key in self.overridden:
-            if key in self.scalars:  # as the override gave it, interpolations unresolved
-                saved[key] = next(o.value() for o in reversed(plain) if o.key_or_group == key)
-            else:
-                saved[key] = OmegaConf.to_container(cfg[key], resolve=False, enum_to_str=True)
+        if self.overridden:  # as the nodes hold them now, interpolations unresolved
+            changed = OmegaConf.masked_copy(cfg, sorted(self.overridden))
+            saved.update(OmegaConf.to_container(changed, resolve=False, enum_to_str=True))
         hydra = {
             **self.hydra,
             "job": {**self.hydra["job"], "num": num, "id": job_id},
             "overrides": {**self.hydra["overrides"], "task": task},
             "runtime": {**self.hydra["runtime"], "output_dir": output_dir},
+            "sweep": {**self.hydra["sweep"]},
         }
         hydra["job"]["override_dirname"] = dirname
         return Job(num, list(task), run_dir, config, saved, hydra, config_hash(config))
@@ -324,7 +340,13 @@ def jobs(
         if key not in groups:
             cfg = composed if composed is not None else loader.load_sweep_config(master, overrides)
             groups[key] = _Group(cfg, [o.key_or_group for o in plain])
-        out.append(groups[key].derive(initial_job_idx + idx, parsed, plain))
+        job = groups[key].derive(initial_job_idx + idx, parsed, plain)
+        if job is None:
+            job = compose_job(loader, master, overrides, initial_job_idx + idx)
+            groups[key] = _Group(loader.load_sweep_config(master, overrides), groups[key].keys)
+        out.append(job)
+    if any(group.reads_hydra_config for group in groups.values()):
+        HydraConfig.instance().set_config(master)  # as the sweep had it
     return out, len(groups)
 
 
@@ -334,7 +356,20 @@ def plan(
     """The batch's jobs, sorted into complete, refused and to run (dispatched together by map)."""
     batch, groups = jobs(loader, master, job_overrides, initial_job_idx)
     result = Plan(sweep_dir=Path(str(master.hydra.sweep.dir)), total=len(batch), groups=groups)
+    taken: dict[Path, Job] = {}
     for job in batch:
+        first = taken.setdefault(job.run_dir, job)
+        if first is not job:  # two jobs, one run dir: the later would overwrite the earlier
+            result.refused.append(
+                Outcome(
+                    job.num,
+                    "failed",
+                    f"REFUSED {' '.join(job.overrides)}: its run dir {job.run_dir} is also that "
+                    f"of {' '.join(first.overrides)} in this sweep: make hydra.sweep.subdir tell "
+                    "them apart (e.g. with ${hydra.job.num} or the key that differs)",
+                )
+            )
+            continue
         state = completed(job)
         if state is None:
             result.to_run.append(job)

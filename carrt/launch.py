@@ -22,13 +22,15 @@ import os
 import signal
 import sys
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 
 from carrt import jobs
 from carrt.checks import integer
 from carrt.jobs import Job, Outcome, Plan
-from carrt.sweep import note_failure
+from carrt.sweep import launched, note_failure
 
 PRELOAD = ("carrt.envs", "carrt.planners", "carrt.reach", "carrt.sim", "carrt.records", "yaml")
 # a worker's batch: small enough to keep the workers' loads even and the progress live
@@ -50,6 +52,7 @@ class Progress:
     """What a sweep shows while it runs: a bar in a terminal, one line per job otherwise."""
 
     def __init__(self, plan: Plan, workers: str, interactive: bool | None = None):
+        launched()
         self.plan = plan
         self.ran = 0
         self.failed = 0
@@ -101,7 +104,7 @@ class Progress:
         )
 
 
-def _lost(batch: Sequence[Job], why: str) -> list[Outcome]:
+def _lost(batch: Sequence[Job], why: str) -> list[Outcome]:  # (submitit's tasks)
     """Outcomes of a batch whose process died: what it completed counts, the rest failed."""
     out = []
     for job in batch:
@@ -150,31 +153,94 @@ def _terminated(signum, frame):
 
 
 def _pool(batches: list[list[Job]], workers: int, report: Callable[[Outcome], None]) -> None:
-    pool = ProcessPoolExecutor(workers, mp_context=_context(), initializer=_worker_init)
-    previous = signal.signal(signal.SIGTERM, _terminated)
-    try:
-        pending = {pool.submit(jobs.execute_batch, batch): batch for batch in batches}
-        while pending:
+    """Run the batches in a pool of `workers`, a few batches a worker in flight at a time.
+
+    A worker that dies (killed, out of memory) breaks the pool and the batches in flight with
+    it. Their jobs that did not complete are then run one at a time in a worker of their own, so
+    that the job whose process dies is the one that fails, and the others are run again; then
+    the pool goes on with the rest."""
+    todo = deque(batches)
+    while todo:
+        suspects = _parallel(todo, workers, report)
+        if suspects:
+            _one_at_a_time(suspects, report)
+
+
+def _parallel(todo: deque, workers: int, report: Callable[[Outcome], None]) -> list[Job]:
+    """Batches from `todo` until it is empty or the pool breaks; the jobs the break left
+    incomplete."""
+    suspects: list[Job] = []
+    with _Pool(workers) as pool:
+        pending: dict = {}
+        while todo or pending:
+            while todo and len(pending) < 2 * workers and not suspects:
+                batch = todo.popleft()
+                pending[pool.submit(jobs.execute_batch, batch)] = batch
+            if not pending:
+                break
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 batch = pending.pop(future)
                 try:
                     outcomes = future.result()
-                except Exception as e:  # the worker died (killed, out of memory)
-                    outcomes = _lost(batch, f"its worker process ended ({type(e).__name__}: {e})")
+                except BrokenProcessPool:
+                    suspects += _incomplete(batch, report)
+                    continue
+                except Exception as e:  # the batch could not be sent or returned
+                    outcomes = _lost(batch, f"{type(e).__name__}: {e}")
                 for outcome in outcomes:
                     report(outcome)
-    except BaseException:
-        # interrupted (Ctrl-C, SIGTERM) or failing: no worker outlives the sweep; a job it
-        # was running leaves no record, so the next sweep runs it again
-        workers = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in workers:
-            process.terminate()
-        raise
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    pool.shutdown()
+    return suspects
+
+
+def _one_at_a_time(suspects: list[Job], report: Callable[[Outcome], None]) -> None:
+    for job in suspects:
+        with _Pool(1) as pool:
+            try:
+                (outcome,) = pool.submit(jobs.execute_batch, [job]).result()
+            except BrokenProcessPool:
+                why = "its worker process died running it (killed, or out of memory?)"
+                outcome = Outcome(job.num, "failed", f"FAILED {' '.join(job.overrides)}: {why}")
+        report(outcome)
+
+
+def _incomplete(batch: Sequence[Job], report: Callable[[Outcome], None]) -> list[Job]:
+    """The jobs of a broken batch that did not complete; those that did are reported."""
+    left = []
+    for job in batch:
+        if jobs.completed(job) is True:
+            report(Outcome(job.num, "ran", f"complete: {job.run_dir}"))
+        else:
+            left.append(job)
+    return left
+
+
+class _Pool:
+    """A pool of worker processes that none outlives: on an interruption (Ctrl-C, SIGTERM) or a
+    broken pool its workers are stopped (a job they were running leaves no record, so the next
+    sweep runs it again)."""
+
+    def __init__(self, workers: int):
+        self.executor = ProcessPoolExecutor(
+            workers, mp_context=_context(), initializer=_worker_init
+        )
+
+    def __enter__(self) -> ProcessPoolExecutor:
+        self.previous = signal.signal(signal.SIGTERM, _terminated)
+        return self.executor
+
+    def __exit__(self, kind, error, trace) -> None:
+        signal.signal(signal.SIGTERM, self.previous)
+        if kind is None:
+            self.executor.shutdown()
+        else:
+            _stop(self.executor)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def check_runs_per_task(runs_per_task) -> int:

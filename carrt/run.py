@@ -59,7 +59,7 @@ def planner_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(PLANNER_STREAM,)))
 
 
-_FROZEN = False  # whether this process froze what an earlier run left (see explore)
+_FROZEN = False  # whether this process has frozen its long-lived objects (see explore)
 _VERSIONS: dict[str, str] = {}  # once per process (a plain dict: launchers pickle `main`)
 
 
@@ -196,15 +196,13 @@ def explore(
         bar.set_postfix(found=f"{found}/{len(problem.reachable)}", refresh=False)
         bar.refresh()
 
-    # What exists now (torch, the policy, the problem) lives as long as the run: out of the
-    # collector's sight, a full collection during the run is cheap. In a worker that runs many
-    # jobs, what the earlier ones left is collected first, so that it is not kept forever.
-    # (a flag of ours: gc.get_freeze_count walks every frozen object)
+    # What exists now (torch, the policy, the problem) lives as long as the process's runs: out
+    # of the collector's sight, a full collection during a run is cheap. Once per process: what
+    # a worker's later jobs make is collected as usual (frozen, it could never be).
     global _FROZEN
-    if _FROZEN:
-        gc.collect()
-    gc.freeze()
-    _FROZEN = True
+    if not _FROZEN:
+        gc.freeze()
+        _FROZEN = True
     start = time.perf_counter()
     try:
         result = planner.explore(

@@ -26,8 +26,15 @@ from omegaconf import DictConfig
 from carrt.records import RUN_JSON, write_json
 
 FAILED = "failed.json"
-# failures this process's launcher reported (see the module's docstring)
+# failures this process's launcher reported (see the module's docstring), and whether a carrt
+# launcher ran here at all: then what it reported is the whole list (a failed.json of an earlier
+# sweep under the same dir is not this sweep's)
 _NOTED: list[str] = []
+_LAUNCHED = [False]
+
+
+def launched() -> None:
+    _LAUNCHED[0] = True
 
 
 def note_failure(line: str) -> None:
@@ -64,7 +71,7 @@ class FailureReport(Callback):
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         noted = list(_NOTED)
         _NOTED.clear()
-        if noted:
+        if _LAUNCHED[0]:
             lines = noted
         else:
             lines = [

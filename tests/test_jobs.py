@@ -8,10 +8,13 @@ from pathlib import Path
 import pytest
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.errors import ConfigCompositionException
 from hydra.types import RunMode
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from omegaconf import OmegaConf, open_dict
+from omegaconf import OmegaConf, open_dict, read_write
+from omegaconf.errors import InterpolationKeyError
 
 from carrt import jobs, records
 from carrt.cli import hydra_argv
@@ -41,9 +44,11 @@ def reference(loader, master, overrides: list[str], num: int) -> dict:
     with open_dict(cfg):
         cfg.hydra.job.num = num
         cfg.hydra.job.id = f"{cfg.hydra.job.name}_{num}"
+    HydraConfig.instance().set_config(cfg)  # as Hydra's run_job does
     run_dir = Path(str(cfg.hydra.sweep.dir)) / str(OmegaConf.select(cfg, "hydra.sweep.subdir"))
-    with open_dict(cfg):
+    with read_write(cfg.hydra), open_dict(cfg):
         cfg.hydra.runtime.output_dir = os.path.abspath(run_dir)
+    HydraConfig.instance().set_config(cfg)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     saved = OmegaConf.to_container(cfg, resolve=False, enum_to_str=True)
     resolved.pop("hydra")
@@ -66,7 +71,7 @@ def check(loader, master, batch: list[list[str]]) -> list[jobs.Job]:
         assert job.hydra == ref["hydra"], overrides
         assert job.run_dir == ref["run_dir"], overrides
         assert job.digest == ref["digest"], overrides
-        assert job.overrides == overrides
+        assert job.overrides == [o for o in overrides if not o.startswith("hydra")]
     return derived
 
 
@@ -95,12 +100,52 @@ SWEEPS = {
         ["~scale", "seed=1"],
         ["~scale", "seed=2"],
     ],
+    "a sweep dir that reads a swept key": [
+        ["+figure=sideways", "planner=rrt", "seed=1", f"scale={s}"] for s in ("smoke", "full")
+    ]
+    + [["hydra.sweep.dir=/tmp/carrt-test-jobs/${budget}", f"budget={b}"] for b in (100, 200)],
+    "Hydra's own resolver": [
+        ["+tag=${hydra:runtime.choices.planner}", f"planner={p}", f"seed={s}"]
+        for p in ("rrt", "oracle")
+        for s in (0, 1)
+    ]
+    + [
+        ["hydra.sweep.subdir=${hydra:runtime.choices.planner}/${seed}", f"seed={s}"] for s in (0, 1)
+    ],
+    "values of another kind or type in one group": [
+        ["coverage=[1,2]", "seed=1"],
+        ["coverage=x", "seed=2"],
+        ["seed='5'"],
+        ["seed=6"],
+        ["scale=1"],
+        ["scale=two"],
+    ],
 }
 
 
 @pytest.mark.parametrize("name", SWEEPS)
 def test_derived_jobs_are_the_jobs_hydra_composes(hydra_loader, name):
     check(*hydra_loader, SWEEPS[name])
+
+
+def test_a_bad_value_in_a_later_job_gets_hydras_message(hydra_loader):
+    with pytest.raises(ConfigCompositionException, match="budget=abc"):
+        jobs.jobs(*hydra_loader, [["budget=5"], ["budget=abc"]])
+
+
+def test_a_subdir_that_reads_nothing_is_refused_as_hydra_refuses_it(hydra_loader):
+    batch = [["hydra.sweep.subdir=${planner.nam}/${seed}", f"seed={s}"] for s in (1, 2)]
+    with pytest.raises(InterpolationKeyError, match="planner.nam"):
+        jobs.jobs(*hydra_loader, batch)
+
+
+def test_two_jobs_of_one_run_dir_the_later_is_refused(hydra_loader):
+    subdir = "hydra.sweep.subdir=${planner.name}/${seed}"
+    batch = [[subdir, "planner=rrt", "seed=0", f"budget={b}"] for b in (100, 300)]
+    plan = jobs.plan(*hydra_loader, batch)
+    assert len(plan.to_run) == 1 and plan.to_run[0].config["budget"] == 100
+    (refused,) = plan.refused
+    assert refused.num == 1 and "budget=300" in refused.line and "budget=100" in refused.line
 
 
 def test_a_group_is_composed_once(hydra_loader):
@@ -208,6 +253,8 @@ def test_batches_keep_the_jobs_on_one_map_together(hydra_loader):
         (["a=1", "--cfg=hydra", "b=2"], ["a=1", "b=2", "--cfg=hydra"]),
         (["-cn", "other", "a=1"], ["a=1", "-cn", "other"]),
         (["a=1", "--", "-m"], ["a=1", "--", "-m"]),
+        (["planner=rrt", "--multi", "seed=1"], ["planner=rrt", "seed=1", "--multi"]),
+        (["a=1", "--cf", "job", "b=2"], ["a=1", "b=2", "--cf", "job"]),
     ],
 )
 def test_flags_go_after_the_overrides(argv, expected):

@@ -279,3 +279,76 @@ def test_a_bad_launcher_setting_is_one_line_and_runs_nothing(tmp_path, args, nam
     assert proc.returncode == 2
     assert named in proc.stderr and "Traceback" not in proc.stderr
     assert not list(tmp_path.glob("**/" + records.RUN_JSON))
+
+
+KILLER = '''
+import os
+import signal
+from pathlib import Path
+
+from carrt.planners import RRT
+
+
+class Killer(RRT):
+    """Weighted RRT whose process dies on the seeds in $CARRT_TEST_KILL: once for each (a marker
+    file remembers), or every time when $CARRT_TEST_KILL_ALWAYS is set."""
+
+    def explore(self, problem, rng, budget, stop_at_saturation=True, progress=None):
+        seeds = {int(s) for s in os.environ["CARRT_TEST_KILL"].split(",")}
+        marker = Path(os.environ["CARRT_TEST_MARKERS"]) / str(problem.instance)
+        again = os.environ.get("CARRT_TEST_KILL_ALWAYS") or not marker.exists()
+        if problem.instance in seeds and again:
+            marker.touch()
+            os.kill(os.getpid(), signal.SIGKILL)
+        return super().explore(problem, rng, budget, stop_at_saturation, progress)
+'''
+
+
+@pytest.mark.parametrize("always", [False, True])
+def test_a_dead_worker_fails_only_its_job(tmp_path, always):
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "carrt_test_killer.py").write_text(KILLER)
+    (tmp_path / "markers").mkdir()
+    env = {
+        **os.environ,
+        "PYTHONPATH": str(tmp_path / "lib"),
+        "CARRT_TEST_KILL": "2",
+        "CARRT_TEST_MARKERS": str(tmp_path / "markers"),
+    }
+    if always:
+        env["CARRT_TEST_KILL_ALWAYS"] = "1"
+    args = ("planner=weighted_rrt", "planner._target_=carrt_test_killer.Killer")
+    proc = subprocess.run(
+        sweep(tmp_path / "sweep", *args, "seed=range(8)", "budget=300", "hydra.launcher.n_jobs=2"),
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
+    done = sorted(int(p.parent.name) for p in (tmp_path / "sweep").glob("*/*/" + records.RUN_JSON))
+    if always:
+        assert proc.returncode == 1
+        assert "8 jobs: 0 complete already, 7 ran, 1 failed" in proc.stdout, proc.stdout
+        assert "seed=2" in proc.stderr and "died running it" in proc.stderr
+        assert proc.stderr.count("FAILED") == 2  # as it happened, and in the list at the end
+        assert done == [0, 1, 3, 4, 5, 6, 7]
+    else:
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        assert "8 jobs: 0 complete already, 8 ran, 0 failed" in proc.stdout
+        assert done == list(range(8))
+
+
+def test_a_failure_of_an_earlier_sweep_is_not_this_ones(tmp_path):
+    old = tmp_path / "old" / "1"
+    old.mkdir(parents=True)
+    (old / "failed.json").write_text(json.dumps({"overrides": ["old=1"], "error": "old"}))
+    proc = subprocess.run(
+        sweep(tmp_path, "planner=rrt", "seed=0", "budget=50"),
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "old=1" not in proc.stderr
