@@ -1,4 +1,5 @@
-"""carrt.aggregate on hand-made run records: every number checked against a hand count."""
+"""carrt.analysis (reading, statistics, tables, summary.md) and `python -m carrt.aggregate` on
+hand-made run records: every number checked against a hand count."""
 
 from __future__ import annotations
 
@@ -12,8 +13,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from carrt import aggregate as agg
+from carrt import aggregate as agg_cli
 from carrt import records
+from carrt.analysis import runs, stats, tables
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV_IDS = {
@@ -91,7 +93,7 @@ class Result:
 
 def main(capsys, *args) -> Result:
     """The command line in-process (the same `main` as `python -m carrt.aggregate`)."""
-    code = agg.main([str(a) for a in args])
+    code = agg_cli.main([str(a) for a in args])
     out = capsys.readouterr()
     return Result(code, out.out, out.err)
 
@@ -108,7 +110,7 @@ def test_saturation_percentiles_and_table_values_by_hand(tmp_path):
     sats = [100, 200, 400]
     for seed, sat in enumerate(sats):
         make_run(tmp_path, "dual_hallway", "weighted_rrt", seed, saturating(sat), budget=1000)
-    s = row(agg.aggregate([tmp_path]).summary, planner="weighted_rrt")
+    s = row(tables.aggregate([tmp_path]).summary, planner="weighted_rrt")
     assert s["runs"] == 3 and s["instances"] == 3
     assert s["sat_p50"] == 200
     assert s["sat_p05"] == pytest.approx(np.percentile(sats, 5))  # 110
@@ -127,7 +129,7 @@ def test_unsaturated_runs_count_as_inf_in_percentiles(tmp_path):
         make_run(tmp_path, "dual_hallway", "rrt", seed, saturating(sat))
     for seed in (3, 4):
         make_run(tmp_path, "dual_hallway", "rrt", seed, [0, 50], reachable=3)
-    s = row(agg.aggregate([tmp_path]).summary, planner="rrt")
+    s = row(tables.aggregate([tmp_path]).summary, planner="rrt")
     assert s["saturated"] == 3 and s["saturated_share"] == pytest.approx(0.6)
     # linear percentiles of [100, 200, 300, inf, inf]: p05 interpolates 100..200, p50 is the
     # 3rd value exactly, p95 falls between the two unsaturated runs
@@ -141,21 +143,21 @@ def test_percentiles_match_numpy_on_finite_values():
     rng = np.random.default_rng(1)
     values = rng.integers(0, 20000, 37).astype(float)
     qs = [0, 5, 12.5, 50, 95, 100]
-    assert agg.percentiles(values, qs) == pytest.approx(np.percentile(values, qs))
+    assert stats.percentiles(values, qs) == pytest.approx(np.percentile(values, qs))
     with_inf = np.append(values, [np.inf] * 5)
-    finite_part = agg.percentiles(with_inf, [5, 50])
+    finite_part = stats.percentiles(with_inf, [5, 50])
     big = np.where(np.isinf(with_inf), 1e12, with_inf)
     assert finite_part == pytest.approx(np.percentile(big, [5, 50]))
-    assert agg.percentiles(with_inf, [99])[0] == math.inf
-    assert np.all(np.isinf(agg.percentiles([np.inf, np.inf])))
+    assert stats.percentiles(with_inf, [99])[0] == math.inf
+    assert np.all(np.isinf(stats.percentiles([np.inf, np.inf])))
 
 
 def test_curve_at_grid_points_equals_the_hand_count(tmp_path):
     make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 50, 100], budget=400)  # saturates at 100
     make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 150, 200], budget=400)
     make_run(tmp_path, "dual_hallway", "rrt", 2, [0, 250, 400], budget=400)
-    curves = agg.aggregate([tmp_path], grid=5).curves
-    assert list(curves.columns) == agg.CURVE_COLUMNS
+    curves = tables.aggregate([tmp_path], grid=5).curves
+    assert list(curves.columns) == tables.CURVE_COLUMNS
     assert curves["iteration"].tolist() == [0, 100, 200, 300, 400]
     # positions found at t = discoveries with iteration <= t, per run
     by_hand = {0: [1, 1, 1], 100: [3, 1, 1], 200: [3, 3, 1], 300: [3, 3, 2], 400: [3, 3, 3]}
@@ -171,7 +173,7 @@ def test_saturated_runs_stay_flat_and_unsaturated_ones_end_at_their_budget(tmp_p
     # a saturated run that stopped at 100 (budget 400) and an unsaturated one with budget 200
     make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 50, 100], budget=400)
     make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 150], budget=200, reachable=3)
-    curves = agg.aggregate([tmp_path], grid=5).curves
+    curves = tables.aggregate([tmp_path], grid=5).curves
     assert row(curves, iteration=200)["runs"] == 2
     assert row(curves, iteration=200)["p50"] == 2.5  # median of 3 and 2
     late = row(curves, iteration=400)
@@ -181,10 +183,10 @@ def test_saturated_runs_stay_flat_and_unsaturated_ones_end_at_their_budget(tmp_p
 def test_grid_includes_every_budget(tmp_path):
     make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10], budget=1000, reachable=5)
     make_run(tmp_path, "dual_hallway", "weighted_rrt", 0, [0, 10], budget=700, reachable=5)
-    curves = agg.aggregate([tmp_path], grid=4).curves
+    curves = tables.aggregate([tmp_path], grid=4).curves
     grid = sorted(curves["iteration"].unique())
     assert grid == [0, 333, 667, 700, 1000]
-    assert agg.make_grid([20000], 201).tolist() == list(range(0, 20001, 100))
+    assert stats.make_grid([20000], 201).tolist() == list(range(0, 20001, 100))
 
 
 def test_reduction_against_weighted_rrt_by_hand(tmp_path):
@@ -193,7 +195,7 @@ def test_reduction_against_weighted_rrt_by_hand(tmp_path):
     for seed, sat in enumerate([500, 1000, 1500]):
         make_run(tmp_path, "dual_hallway", "ca_rrt", seed, saturating(sat), budget=5000)
     make_run(tmp_path, "sideways", "ca_rrt", 0, saturating(100), budget=5000)  # no baseline
-    summary = agg.aggregate([tmp_path]).summary
+    summary = tables.aggregate([tmp_path]).summary
     assert row(summary, env="dual_hallway", planner="ca_rrt")[
         "sat_reduction_vs_weighted_rrt"
     ] == pytest.approx(1 - 1000 / 2000)
@@ -212,17 +214,17 @@ def test_bootstrap_ci_contains_the_true_difference_for_separated_data():
     rng = np.random.default_rng(7)
     fast = 1000 + rng.integers(-50, 50, 30)
     slow = 5000 + rng.integers(-50, 50, 30)
-    out = agg.bootstrap_comparison(fast, slow)
+    out = stats.bootstrap_comparison(fast, slow)
     assert out["diff_ci_low"] <= -4000 <= out["diff_ci_high"]
     assert out["diff_ci_high"] - out["diff_ci_low"] < 200
     assert out["prob_a_first"] == 1.0 and out["prob_ci_low"] == 1.0
     assert out["reduction"] == pytest.approx(1 - np.median(fast) / np.median(slow))
     assert out["reduction_ci_low"] <= 0.8 <= out["reduction_ci_high"]
-    assert agg.bootstrap_comparison(slow, fast)["prob_a_first"] == 0.0
+    assert stats.bootstrap_comparison(slow, fast)["prob_a_first"] == 0.0
     # fixed seed: the same intervals every time
-    assert agg.bootstrap_comparison(fast, slow) == out
+    assert stats.bootstrap_comparison(fast, slow) == out
     # ties count half
-    assert agg.probability_first(np.array([1.0, 2.0]), np.array([2.0])) == 0.75
+    assert stats.probability_first(np.array([1.0, 2.0]), np.array([2.0])) == 0.75
 
 
 def test_comparisons_against_weighted_rrt_name_their_runs(tmp_path):
@@ -231,7 +233,7 @@ def test_comparisons_against_weighted_rrt_name_their_runs(tmp_path):
     for seed in range(6):
         make_run(tmp_path, "dual_hallway", "ca_rrt", seed, saturating(1000 + seed), 9000)
     make_run(tmp_path, "dual_hallway", "ca_rrt", 6, [0, 5], 9000, reachable=3)  # unsaturated
-    a = agg.aggregate([tmp_path])
+    a = tables.aggregate([tmp_path])
     c = row(a.comparisons, planner="ca_rrt", metric="saturation")
     assert (c["runs"], c["baseline_runs"], c["not_reached"]) == (7, 8, 1)
     assert c["censored_at"] == 9001 and c["median_censored"] == "none"
@@ -247,12 +249,12 @@ def test_cascading_lock_door_first_locked_door_milestone(tmp_path):
     found = [0] + list(range(1, 36)) + [900, 950]
     make_run(tmp_path, "cascading_lock_door", "weighted_rrt", 0, found, 2000, reachable=74)
     make_run(tmp_path, "cascading_lock_door", "weighted_rrt", 1, found[:36], 2000, reachable=74)
-    s = row(agg.aggregate([tmp_path]).summary, planner="weighted_rrt")
+    s = row(tables.aggregate([tmp_path]).summary, planner="weighted_rrt")
     assert s["milestone"] == "first locked door" and s["milestone_position"] == 37
     assert s["reached"] == 1 and s["reached_share"] == 0.5
     # every percentile above the 0th interpolates towards the run that never got there
     assert s["milestone_p05"] == s["milestone_p50"] == math.inf
-    assert agg.percentiles([900, math.inf], [0])[0] == 900
+    assert stats.percentiles([900, math.inf], [0])[0] == 900
     assert s["saturated"] == 0
 
 
@@ -262,8 +264,8 @@ def test_incomplete_run_dir_is_skipped_and_named(tmp_path, capsys):
     records.write_discoveries(killed / records.DISCOVERIES, [(0, 1, 1)])
     hydra_only = tmp_path / "dual_hallway" / "rrt" / "seed=2"
     (hydra_only / ".hydra").mkdir(parents=True)
-    with pytest.warns(agg.IncompleteRunWarning, match="seed=1") as caught:
-        a = agg.aggregate([tmp_path])
+    with pytest.warns(runs.IncompleteRunWarning, match="seed=1") as caught:
+        a = tables.aggregate([tmp_path])
     assert "seed=2" in str(caught[0].message)
     assert len(a.runs) == 1 and a.skipped == [killed.resolve(), hydra_only.resolve()]
     result = main(capsys, tmp_path)
@@ -275,7 +277,7 @@ def test_future_or_foreign_schema_is_one_clear_error(tmp_path, capsys):
     make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10, 20])
     future = make_run(tmp_path, "dual_hallway", "rrt", 1, [0, 10, 20], schema="carrt.run/99")
     with pytest.raises(records.RecordError, match="newer"):
-        agg.aggregate([tmp_path])
+        tables.aggregate([tmp_path])
     result = cli(tmp_path, "--out", tmp_path / "out")
     assert result.returncode == 2
     assert str(future / records.RUN_JSON) in result.stderr and "newer" in result.stderr
@@ -291,8 +293,8 @@ def test_future_or_foreign_schema_is_one_clear_error(tmp_path, capsys):
 def test_no_runs_is_an_error_and_writes_nothing(tmp_path, capsys):
     empty = tmp_path / "empty"
     empty.mkdir()
-    with pytest.raises(agg.AggregateError, match=str(empty)):
-        agg.aggregate([empty])
+    with pytest.raises(runs.AggregateError, match=str(empty)):
+        tables.aggregate([empty])
     result = main(capsys, empty)
     assert result.returncode == 2 and str(empty) in result.stderr
     assert "Traceback" not in result.stderr and list(empty.iterdir()) == []
@@ -310,45 +312,45 @@ def test_writes_the_files_atomically_without_touching_the_runs(tmp_path, capsys)
     before = {p: p.read_bytes() for p in sweep.rglob("*") if p.is_file()}
     result = main(capsys, sweep)  # no --out: next to the inputs, in the first DIR
     assert result.returncode == 0, result.stderr
-    for name in agg.OUTPUTS:
+    for name in tables.OUTPUTS:
         assert (sweep / name).stat().st_size > 0
     assert {p: p.read_bytes() for p in before} == before
     assert not [p for p in sweep.rglob("*.tmp")]
-    md = (sweep / agg.SUMMARY_MD).read_text()
+    md = (sweep / tables.SUMMARY_MD).read_text()
     for text in ("5th pct", "95th pct", "median", "3 (3)", ">1000", "75%", "ca_rrt** (3 runs)"):
         assert text in md, text
     assert "P(ca_rrt saturates first) = 1.00" in md
-    summary = pd.read_csv(sweep / agg.SUMMARY_CSV)
+    summary = pd.read_csv(sweep / tables.SUMMARY_CSV)
     assert row(summary, planner="rrt")["sat_p50"] == math.inf
     assert row(summary, planner="ca_rrt")["sat_reduction_vs_weighted_rrt"] == pytest.approx(
         1 - 150 / 600
     )
-    curves = pd.read_parquet(sweep / agg.CURVES)
-    assert list(curves.columns) == agg.CURVE_COLUMNS
+    curves = pd.read_parquet(sweep / tables.CURVES)
+    assert list(curves.columns) == tables.CURVE_COLUMNS
     # again into --out, from two dirs: the second run of the same output replaces it whole
     out = tmp_path / "out"
     result = main(
         capsys, sweep / "dual_hallway" / "ca_rrt", sweep / "dual_hallway" / "rrt", "--out", out
     )
     assert result.returncode == 0, result.stderr
-    assert len(pd.read_csv(out / agg.SUMMARY_CSV)) == 2
+    assert len(pd.read_csv(out / tables.SUMMARY_CSV)) == 2
 
 
 def test_the_same_run_twice_counts_once(tmp_path):
     make_run(tmp_path / "a", "dual_hallway", "rrt", 0, [0, 10, 20])
     make_run(tmp_path / "b", "dual_hallway", "rrt", 0, [0, 10, 20])
     with pytest.warns(UserWarning, match="counted once"):
-        a = agg.aggregate([tmp_path / "a", tmp_path / "b"])
+        a = tables.aggregate([tmp_path / "a", tmp_path / "b"])
     assert len(a.runs) == 1
     # overlapping dirs find each run dir once
-    assert len(agg.aggregate([tmp_path / "a", tmp_path / "a" / "dual_hallway"]).runs) == 1
+    assert len(tables.aggregate([tmp_path / "a", tmp_path / "a" / "dual_hallway"]).runs) == 1
 
 
 def test_inconsistent_discoveries_are_a_clear_error(tmp_path):
     run_dir = make_run(tmp_path, "dual_hallway", "rrt", 0, [0, 10, 20])
     records.write_discoveries(run_dir / records.DISCOVERIES, [(0, 0, 0)])
     with pytest.raises(records.RecordError, match="positions_found=3"):
-        agg.aggregate([tmp_path])
+        tables.aggregate([tmp_path])
     (run_dir / records.DISCOVERIES).unlink()
     with pytest.raises(records.RecordError, match="missing"):
-        agg.aggregate([tmp_path])
+        tables.aggregate([tmp_path])

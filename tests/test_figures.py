@@ -1,4 +1,5 @@
-"""carrt.figures on hand-made run records: the files, the panels, the gaps, the colours."""
+"""carrt.analysis.figures and `python -m carrt.figures` on hand-made run records: the files, the
+panels, the gaps, the colours."""
 
 from __future__ import annotations
 
@@ -12,8 +13,7 @@ from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 from test_aggregate import make_run, saturating
 
-from carrt import aggregate as agg
-from carrt import figures
+from carrt.analysis import figures, summary, tables
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -40,7 +40,7 @@ def lines_by_label(ax) -> dict[str, object]:
 
 def test_figures_are_written_per_env_and_for_all_envs(sweep, tmp_path):
     out = tmp_path / "figures"
-    paths = figures.write_figures(figures.load([sweep]), out)
+    paths = figures.write_figures(tables.load([sweep]), out)
     names = sorted(p.name for p in paths)
     assert names == sorted(
         f"{stem}.{fmt}"
@@ -55,7 +55,7 @@ def test_figures_are_written_per_env_and_for_all_envs(sweep, tmp_path):
 
 
 def test_a_planner_missing_from_one_env_leaves_a_gap(sweep):
-    aggregate = figures.load([sweep])
+    aggregate = tables.load([sweep])
     colors = figures.planner_colors(sorted(aggregate.curves["planner"].unique()))
     ax = Figure().add_subplot()
     drawn = figures.draw_panel(
@@ -70,7 +70,7 @@ def test_a_planner_missing_from_one_env_leaves_a_gap(sweep):
 
 
 def test_panel_contents_follow_the_paper(sweep):
-    aggregate = figures.load([sweep])
+    aggregate = tables.load([sweep])
     colors = figures.planner_colors(sorted(aggregate.curves["planner"].unique()))
     ax = Figure().add_subplot()
     figures.draw_panel(ax, aggregate, "cascading_lock_door", "CARRT/CascadingLockDoor-v0", colors)
@@ -96,7 +96,7 @@ def test_panel_contents_follow_the_paper(sweep):
 
 
 def test_colours_are_fixed_per_planner_across_panels(sweep):
-    aggregate = figures.load([sweep])
+    aggregate = tables.load([sweep])
     colors = figures.planner_colors(sorted(aggregate.curves["planner"].unique()))
     assert colors["weighted_rrt"] == figures.PALETTE["weighted_rrt"]
     assert colors["my_planner"] == figures.EXTRA_COLORS[0]
@@ -117,9 +117,9 @@ def test_colours_are_fixed_per_planner_across_panels(sweep):
 
 def test_figures_from_an_aggregate_dir(sweep, tmp_path):
     aggregated = tmp_path / "aggregate"
-    agg.write(agg.aggregate([sweep]), aggregated)
-    loaded = figures.load([aggregated])
-    assert np.array_equal(loaded.curves["p50"], agg.aggregate([sweep]).curves["p50"])
+    summary.write(tables.aggregate([sweep]), aggregated)
+    loaded = tables.load([aggregated])
+    assert np.array_equal(loaded.curves["p50"], tables.aggregate([sweep]).curves["p50"])
     paths = figures.write_figures(loaded, tmp_path / "figs")
     assert all(p.stat().st_size > 0 for p in paths)
 

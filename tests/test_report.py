@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
-from carrt import report
+from carrt import report as report_cli
+from carrt.analysis import report
 from carrt.bc.checkpoint import shipped_manifest
 from carrt.run import run
 
@@ -53,7 +54,7 @@ def header(text: str) -> list[str]:
 
 def test_the_header_names_the_code_the_policies_and_the_machine(experiment, tmp_path):
     runs, agg = experiment
-    assert report.main([str(agg), "--out", str(tmp_path), "--runs", str(runs)]) == 0
+    assert report_cli.main([str(agg), "--out", str(tmp_path), "--runs", str(runs)]) == 0
     lines = header((tmp_path / "REPORT.md").read_text())
     code = next(line for line in lines if line.startswith("- code:"))
     tree = subprocess.run(
@@ -77,12 +78,12 @@ def test_only_the_lines_marked_as_the_machines_change_with_the_machine(
 ):
     runs, agg = experiment
     args = [str(agg), "--out", str(tmp_path), "--runs", str(runs)]
-    assert report.main(args) == 0
+    assert report_cli.main(args) == 0
     a = (tmp_path / "REPORT.md").read_text().splitlines()
     monkeypatch.setattr(report.platform, "machine", lambda: "riscv128")
     monkeypatch.setattr(report.platform, "processor", lambda: "another CPU")
     monkeypatch.setattr(report, "Path", _NoCpuinfo)
-    assert report.main(args) == 0
+    assert report_cli.main(args) == 0
     b = (tmp_path / "REPORT.md").read_text().splitlines()
     assert len(a) == len(b)
     changed = [(x, y) for x, y in zip(a, b, strict=True) if x != y]
@@ -101,6 +102,6 @@ class _NoCpuinfo(type(Path())):
 
 def test_without_the_run_records_the_header_says_so(experiment, tmp_path):
     _, agg = experiment
-    assert report.main([str(agg), "--out", str(tmp_path)]) == 0
+    assert report_cli.main([str(agg), "--out", str(tmp_path)]) == 0
     lines = header((tmp_path / "REPORT.md").read_text())
     assert any("no run records under" in line and "--runs" in line for line in lines)

@@ -1,0 +1,320 @@
+"""REPORT.md, the reproduction report, made from an aggregate dir.
+
+The top of `carrt.analysis`: imports `runs`, `tables` and `markdown` below it. Reads
+`summary.csv` and `comparisons.csv` of an aggregated experiment dir (`make figures` writes
+them) and writes REPORT.md: our numbers beside the paper's, the figures, and a discussion whose
+every number is computed here. Nothing in it is typed in but the paper's own numbers (`PAPER`,
+from its Sec. V; docs/ARCHITECTURE.md lists them too) and the static prose of
+`templates/report_differences.md`. `python -m carrt.report` is its command line
+(`carrt/report.py`).
+
+Its header says what it was made from (`provenance`): the code, by the git trees of the
+directories that make the runs (`git rev-parse HEAD:carrt`, ...), which, unlike the commit's
+hash, do not move when REPORT.md itself is committed, so that a fresh clone regenerates the
+same line; the cloned policies' checkpoints, as the CA-RRT run records name them; and, on lines
+marked as this machine's, the packages installed, the CPU and the BLAS kernel, which are the
+only lines expected to differ when another machine regenerates the report.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import shutil
+import subprocess
+from pathlib import Path
+
+import pandas as pd
+
+from carrt import records
+from carrt.analysis import markdown as md
+from carrt.analysis.runs import find_run_dirs
+from carrt.analysis.tables import BASELINE, COMPARISONS_CSV, METHOD, SUMMARY_CSV
+
+ROOT = Path(__file__).resolve().parents[2]
+# what makes the runs: the package, its configs, the experiments and the command that sweeps
+# them, the pinned dependencies (not experiments/REPORT.md or its figures: they are the output)
+CODE = ("carrt", "conf", "experiments/figure", "Makefile", "pyproject.toml")
+MACHINE = "*(this machine)*"
+REPORT = "REPORT.md"
+# How the report names the two planners its headline compares
+LABELS = {METHOD: "CA-RRT", BASELINE: "weighted RRT"}
+
+# The paper's numbers (Sec. V), per env: median iterations of METHOD and BASELINE to saturate
+# (or to the second room on CascadingLockDoor) where the paper gives them, and the reduction
+# of METHOD against BASELINE.
+PAPER = {
+    "dual_hallway": {
+        "figure": "3a",
+        "metric": "saturation",
+        METHOD: 6836,
+        BASELINE: 12667,
+        "reduction": 0.46,
+        "note": "HS-RRT seeded with 134 of 213 positions; CA-RRT's rollouts reach 101 on average",
+    },
+    "sideways": {
+        "figure": "3b",
+        "metric": "saturation",
+        "reduction": 0.18,
+        "note": "CA-RRT 100% saturated within 20,000, weighted RRT 94%; rollouts reach 83",
+    },
+    "distractors": {"figure": "4a", "metric": "saturation", "reduction": 0.54, "note": ""},
+    "distractors_obstacles": {
+        "figure": "4b",
+        "metric": "saturation",
+        "reduction": 0.33,
+        "note": "",
+    },
+    "cascading_lock_door": {
+        "figure": "5",
+        "metric": "first locked door",
+        METHOD: 6659,
+        BASELINE: 12592,
+        "reduction": 0.47,
+        "note": "to the second room; HS-RRT saturates in 1,269; RRT never reaches the second "
+        "room; the last door: CA-RRT 2% of runs, weighted RRT 0%",
+    },
+}
+ORDER = list(PAPER)
+
+
+def _iters(value: float | None) -> str:
+    return md.iterations(value, "budget", md.grouped)
+
+
+def _row(summary: pd.DataFrame, env: str, planner: str) -> pd.Series | None:
+    rows = summary[(summary.env == env) & (summary.planner == planner)]
+    return None if rows.empty else rows.iloc[0]
+
+
+def _comparison(comparisons: pd.DataFrame, env: str, metric: str) -> pd.Series | None:
+    rows = comparisons[
+        (comparisons.env == env)
+        & (comparisons.metric == metric)
+        & (comparisons.planner == METHOD)
+        & (comparisons.baseline == BASELINE)
+    ]
+    return None if rows.empty else rows.iloc[0]
+
+
+def _git(*args: str) -> str | None:
+    try:
+        done = subprocess.run(
+            ["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=30, check=True
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip()
+
+
+def code_identity() -> str:
+    """The git object of each of CODE at HEAD, and whether the work tree differs from it."""
+    trees = [(path, _git("rev-parse", f"HEAD:{path}")) for path in CODE]
+    if any(tree is None for _, tree in trees):
+        return "not a git checkout: the code is not identified"
+    dirty = _git("status", "--porcelain", "--", *CODE)
+    text = ", ".join(f"`{path}` {tree[:12]}" for path, tree in trees)
+    if dirty:
+        text += " **with uncommitted changes** to " + ", ".join(
+            sorted({line[2:].strip() for line in dirty.splitlines()})
+        )
+    return text
+
+
+def checkpoints(runs_dir: Path) -> list[str]:
+    """One line per cloned policy the CA-RRT runs under `runs_dir` used, from their records."""
+    used: dict[tuple, int] = {}
+    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
+    if not run_dirs:
+        return [f"  - not known: no run records under `{runs_dir}` (give them with --runs)"]
+    for run_dir in run_dirs:
+        record = records.read_record(run_dir)
+        config, extras = record.get("config") or {}, record.get("extras") or {}
+        if "bc_view_cache_misses" not in extras:  # a planner without a cloned policy
+            continue
+        key = (
+            (config.get("demo") or {}).get("name"),
+            (config.get("bc") or {}).get("name"),
+            extras.get("bc_checkpoint"),
+            extras.get("bc_checkpoint_weights"),
+            extras.get("bc_checkpoint_source"),
+        )
+        used[key] = used.get(key, 0) + 1
+    lines = []
+    for (demo, bc, name, weights, source), runs in sorted(used.items(), key=str):
+        if name is None:
+            lines.append(f"  - {demo} x {bc}: not recorded ({runs} runs of an older record)")
+            continue
+        if source == "shipped":
+            where = "shipped with the package"
+        else:  # trained where the runs ran: its weights, and so these runs, are that machine's
+            where = f"{MACHINE} trained by the runs' machine ({source}), not shipped"
+        lines.append(
+            f"  - {demo} x {bc}: checkpoint `{name}`, weights `{weights}`, {where} ({runs} runs)"
+        )
+    return lines or ["  - none: no run used a cloned policy"]
+
+
+def machine() -> list[str]:
+    """The facts of this machine that a run's arithmetic could see: CPU, BLAS, packages."""
+    import numpy  # noqa: F401  (loads the BLAS that threadpoolctl reports)
+    from threadpoolctl import threadpool_info
+
+    # the package versions exactly as a run record names them
+    from carrt.run import versions
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    blas = [
+        f"{lib.get('internal_api')} {lib.get('version')}, architecture "
+        f"{lib.get('architecture', 'not reported')}"
+        for lib in threadpool_info()
+        if lib.get("user_api") == "blas"
+    ]
+    packages = ", ".join(f"{k} {v}" for k, v in versions().items())
+    return [
+        f"- {MACHINE} CPU: {cpu} ({platform.machine()}, {platform.system()})",
+        f"- {MACHINE} BLAS (numpy's): {'; '.join(blas) or 'none found'}",
+        f"- {MACHINE} packages: {packages}",
+    ]
+
+
+def provenance(runs_dir: Path) -> list[str]:
+    return [
+        "## What it was made from",
+        "",
+        f"Lines marked {MACHINE} differ from one machine to another; no other line of this "
+        'report should (README, "What reproduces where").',
+        "",
+        f"- code: {code_identity()} (`git rev-parse HEAD:<path>`)",
+        "- cloned policies, as the CA-RRT run records name them:",
+        *checkpoints(runs_dir),
+        *machine(),
+        "",
+    ]
+
+
+def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.Series) -> str:
+    direction = "fewer" if ours >= 0 else "more"
+    if abs(ours - paper["reduction"]) <= 0.1:
+        verdict = "about the paper's"
+    elif ours > paper["reduction"]:
+        verdict = "more than the paper's"
+    else:
+        verdict = "less than the paper's"
+    goal = "saturate" if paper["metric"] == "saturation" else "reach the first locked door"
+    m, b = LABELS[METHOD], LABELS[BASELINE]
+    return (
+        f"- **{env}**: {m} needs {md.percent(abs(ours))} {direction} iterations than {b} to "
+        f"{goal} (median of {int(method.runs)} runs each), {verdict} "
+        f"{md.percent(paper['reduction'])}. Saturated within the budget: {m} "
+        f"{md.percent(method.saturated_share)}, {b} {md.percent(base.saturated_share)}. "
+        f"{m}'s rollouts reach {md.grouped(method.seeded_p50)} of "
+        f"{md.grouped(method.reachable_total)} positions (median)."
+        + (f" The paper: {paper['note']}." if paper["note"] else "")
+    )
+
+
+def build(
+    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+) -> str:
+    """REPORT.md's text; copies the figures it shows into `out`/figures."""
+    summary = pd.read_csv(agg_dir / SUMMARY_CSV)
+    comparisons = pd.read_csv(agg_dir / COMPARISONS_CSV)
+    runs = int(summary.runs.sum())
+    m, b = LABELS[METHOD], LABELS[BASELINE]
+    lines = [
+        "# Reproduction report",
+        "",
+        f"Generated by `{command}` from the aggregate of {runs} runs in `{agg_dir}` "
+        "(`python -m carrt.aggregate`). Every number below is computed from those run records "
+        "except the paper's, which come from its Sec. V. Percentiles are the paper's 5th/95th; "
+        "a run that never saturated counts as beyond the budget.",
+        "",
+        *provenance(agg_dir if runs_dir is None else runs_dir),
+        f"## {m} against {b}",
+        "",
+    ]
+    header = ["figure", "env", "metric", f"ours: {m}", f"ours: {b}"]
+    header += ["ours: reduction [95% CI]", f"P({m} first)", "runs", f"paper: {m}", f"paper: {b}"]
+    header += ["paper: reduction"]
+    rows, discussion = [], []
+    for env in ORDER:
+        paper = PAPER[env]
+        method, base = _row(summary, env, METHOD), _row(summary, env, BASELINE)
+        if method is None or base is None:
+            continue
+        metric = paper["metric"]
+        column = "sat_p50" if metric == "saturation" else "milestone_p50"
+        comp = _comparison(comparisons, env, metric)
+        if comp is not None:
+            reduction = (
+                f"{md.percent(comp.reduction)} [{md.percent(comp.reduction_ci_low)}, "
+                f"{md.percent(comp.reduction_ci_high)}]"
+            )
+            prob = md.probability(comp.prob_first)
+        else:
+            reduction, prob = "n/a", "n/a"
+        rows.append(
+            [
+                paper["figure"],
+                env,
+                f"{metric} (median)",
+                _iters(method[column]),
+                _iters(base[column]),
+                reduction,
+                prob,
+                f"{int(method.runs)} + {int(base.runs)}",
+                _iters(paper.get(METHOD)),
+                _iters(paper.get(BASELINE)),
+                md.percent(paper["reduction"]),
+            ]
+        )
+        ours = comp.reduction if comp is not None else float("nan")
+        if not math.isnan(ours):
+            discussion.append(_discussion(env, paper, ours, method, base))
+    lines += md.table(header, rows)
+    header = ["env", "planner", "runs", "saturated", "saturation: median", "5th", "95th"]
+    header += ["positions at budget (median)", "seeded (median)", "env steps (median)"]
+    rows = [
+        [
+            r.env,
+            r.planner,
+            int(r.runs),
+            md.percent(r.saturated_share),
+            _iters(r.sat_p50),
+            _iters(r.sat_p05),
+            _iters(r.sat_p95),
+            f"{md.grouped(r.found_at_budget_p50)} / {md.grouped(r.reachable_total)}",
+            md.grouped(r.seeded_p50),
+            md.grouped(r.env_steps_p50),
+        ]
+        for _, r in summary.sort_values(["env", "planner"]).iterrows()
+    ]
+    lines += ["## Every planner", "", *md.table(header, rows), "## Figures", ""]
+    fig_out = out / "figures"
+    for env in ORDER:
+        png = figures_dir / f"{env}.png"
+        if png.exists():
+            fig_out.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(png, fig_out / png.name)
+            lines += [f"![{env}](figures/{png.name})", ""]
+    lines += ["## Where and why we differ", "", *discussion, ""]
+    lines += [*md.template("report_differences"), ""]
+    return "\n".join(lines)
+
+
+def write(
+    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+) -> Path:
+    """Write `out`/REPORT.md (atomically) and copy its figures; returns its path."""
+    text = build(agg_dir, figures_dir, out, command, runs_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    records.atomic_write(out / REPORT, lambda tmp: tmp.write_text(text))
+    return out / REPORT

@@ -1,0 +1,160 @@
+"""summary.md, and an aggregate dir written whole: curves.parquet, summary.csv/.md,
+comparisons.csv.
+
+Imports `tables` and `markdown` below it (and `stats` for the bootstrap's settings). The rules
+for reading the tables are the footer, `templates/summary_footer.md`.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from carrt import records
+from carrt.analysis import markdown as md
+from carrt.analysis.runs import AggregateError, milestone
+from carrt.analysis.stats import BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED
+from carrt.analysis.tables import (
+    BASELINE,
+    COMPARISONS_CSV,
+    CURVES,
+    INPUTS,
+    OUTPUTS,
+    SUMMARY_CSV,
+    SUMMARY_MD,
+    Aggregate,
+)
+
+
+def _reduction_text(row: pd.Series, base: pd.Series | None, prefix: str) -> str:
+    if row["planner"] == BASELINE or base is None:
+        return ""
+    value = row[f"{prefix}_reduction_vs_{BASELINE}"]
+    if math.isfinite(value):
+        return md.percent(value)
+    mine, theirs = row[f"{prefix}_p50"], base[f"{prefix}_p50"]
+    # one median not reached within its budget: the reduction is only bounded
+    if math.isfinite(mine) and theirs > 0:
+        return f">{md.percent(1 - mine / base['budget'])}"
+    if math.isfinite(theirs) and theirs > 0:
+        return f"<{md.percent(1 - row['budget'] / theirs)}"
+    return ""
+
+
+def comparison_line(c: pd.Series) -> str:
+    """One bullet of summary.md: a planner against the baseline on one metric, with its CIs."""
+
+    def missed(n: int) -> str:
+        if not n:
+            return ""
+        return f", {n} " + ("unsaturated" if c["metric"] == "saturation" else "never there")
+
+    verb = "saturates first" if c["metric"] == "saturation" else f"reaches the {c['metric']} first"
+    who = (
+        f"- **{c['planner']}** ({md.plural(c['runs'], 'run')}{missed(c['not_reached'])}) vs "
+        f"{c['baseline']} ({md.plural(c['baseline_runs'], 'run')}"
+        f"{missed(c['baseline_not_reached'])}): "
+    )
+    prob = (
+        f"P({c['planner']} {verb}) = {md.probability(c['prob_first'])} "
+        f"[{md.probability(c['prob_ci_low'])}, {md.probability(c['prob_ci_high'])}]"
+    )
+    censored = c["median_censored"]
+    if censored == "both":
+        return who + "neither median is reached within the budget; " + prob
+    # a median resting on runs that did not get there makes the difference a bound
+    diff_op, red_op = {"none": ("", ""), "baseline": ("<=", ">="), "planner": (">=", "<=")}[
+        censored
+    ]
+    note = "" if censored == "none" else f" ({c[censored]}'s median is not reached: a bound)"
+    return who + (
+        f"median difference {diff_op}{c['p50_diff']:+.0f} [{c['diff_ci_low']:+.0f}, "
+        f"{c['diff_ci_high']:+.0f}]{note}, {red_op}{md.percent(c['reduction'])} fewer "
+        f"iterations [{md.percent(c['reduction_ci_low'])}, {md.percent(c['reduction_ci_high'])}]; "
+        + prob
+    )
+
+
+def document(agg: Aggregate, command: str) -> str:
+    """summary.md: per env the summary table, the milestone's table and the comparisons."""
+    s = agg.summary
+    skipped = f" ({len(agg.skipped)} incomplete run dirs skipped)" if agg.skipped else ""
+    lines = ["# carrt aggregate", "", f"Made by `{command}` from {len(agg.runs)} runs{skipped}."]
+    lines.append("")
+    vs = f"fewer iterations than {BASELINE} (medians)"
+    for (env, env_id), g in s.groupby(["env", "env_id"], sort=False):
+        budgets = sorted({*g["budget_min"], *g["budget"]})
+        lines += [f"## {env} (`{env_id}`), budget {'/'.join(map(str, budgets))}", ""]
+        base = g[g["planner"] == BASELINE]
+        base = base.iloc[0] if len(base) else None
+        header = ["planner", "runs (instances)", "saturated", "saturation iteration: median"]
+        header += ["5th pct", "95th pct", vs, "positions found at budget (median)", "reachable"]
+        header += ["seeded (median)", "env steps (median)", "wall s/run (median)"]
+        rows = []
+        for _, row in g.iterrows():
+            reach = md.count(row["reachable_total"])
+            if row["reachable_min"] != row["reachable_max"]:
+                reach += f" ({row['reachable_min']}-{row['reachable_max']})"
+            rows.append(
+                [
+                    row["planner"],
+                    f"{row['runs']} ({row['instances']})",
+                    md.share(row["saturated"], row["runs"], row["saturated_share"]),
+                    md.iterations(row["sat_p50"], row["budget"]),
+                    md.iterations(row["sat_p05"], row["budget"]),
+                    md.iterations(row["sat_p95"], row["budget"]),
+                    _reduction_text(row, base, "sat"),
+                    md.count(row["found_at_budget_p50"]),
+                    reach,
+                    md.count(row["seeded_p50"]),
+                    md.count(row["env_steps_p50"]),
+                    f"{row['wall_s_p50']:.2f}",
+                ]
+            )
+        lines += md.table(header, rows)
+        mark = milestone(env_id)
+        if mark:
+            lines += [f"Iterations to the {mark[1]} (the {md.ordinal(mark[0])} position):", ""]
+            header = ["planner", "runs", "reached", "median", "5th pct", "95th pct", vs]
+            rows = [
+                [
+                    row["planner"],
+                    row["runs"],
+                    md.share(row["reached"], row["runs"], row["reached_share"]),
+                    md.iterations(row["milestone_p50"], row["budget"]),
+                    md.iterations(row["milestone_p05"], row["budget"]),
+                    md.iterations(row["milestone_p95"], row["budget"]),
+                    _reduction_text(row, base, "milestone"),
+                ]
+                for _, row in g.iterrows()
+            ]
+            lines += md.table(header, rows)
+        comps = agg.comparisons
+        comps = comps[(comps["env"] == env) & (comps["env_id"] == env_id)]
+        for metric, c in comps.groupby("metric", sort=False):
+            what = "saturation" if metric == "saturation" else f"the {metric}"
+            lines += [f"Against {BASELINE}, iterations to {what} (95% bootstrap CIs):", ""]
+            lines += [comparison_line(row) for _, row in c.iterrows()] + [""]
+    footer = md.template(
+        "summary_footer", baseline=BASELINE, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED
+    )
+    lines += ["---", "", *footer]
+    return "\n".join(lines) + "\n"
+
+
+def write(agg: Aggregate, out: Path, command: str = "python -m carrt.aggregate") -> list[Path]:
+    """Write the aggregate's files into `out`, each atomically; returns their paths."""
+    out = Path(out)
+    targets = {name: out / name for name in OUTPUTS}
+    inputs = {Path(r) / name for r in agg.runs["run_dir"] for name in INPUTS}
+    clash = [p for p in targets.values() if p.resolve() in inputs]
+    if clash:  # cannot happen by name (see OUTPUTS), kept as the guarantee it is
+        raise AggregateError(f"refusing to overwrite run files: {clash}")
+    text = document(agg, command)
+    records.atomic_write(targets[CURVES], lambda t: agg.curves.to_parquet(t, index=False))
+    records.atomic_write(targets[SUMMARY_CSV], lambda t: agg.summary.to_csv(t, index=False))
+    records.atomic_write(targets[COMPARISONS_CSV], lambda t: agg.comparisons.to_csv(t, index=False))
+    records.atomic_write(targets[SUMMARY_MD], lambda t: t.write_text(text))
+    return list(targets.values())
