@@ -4,6 +4,8 @@
 defaults:
   - _self_
   - demo: dual_hallway
+  # every env's keys and defaults, then the env's own
+  - env/_defaults
   - env: dual_hallway
   - planner: ca_rrt
   - bc: cnn

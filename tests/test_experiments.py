@@ -12,13 +12,16 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from carrt import records
-from carrt.report import PAPER
+from carrt.analysis.report import PAPER
 from carrt.report import main as report_main
 from carrt.run import run
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
-FIGURES = sorted(p.stem for p in (ROOT / "experiments" / "figure").glob("*.yaml"))
+# experiments/figure/_base.yaml is what the figures share, not a figure
+FIGURES = sorted(
+    p.stem for p in (ROOT / "experiments" / "figure").glob("*.yaml") if not p.stem.startswith("_")
+)
 MODELS = tempfile.mkdtemp(prefix="carrt-test-models-")
 
 
@@ -49,6 +52,31 @@ def test_experiment_selects_env_sweep_and_the_papers_settings(figure):
     # HS-RRT only where its demonstration's map is the figure's
     assert ("hs_rrt" in planners) == (figure in ("dual_hallway", "cascading_lock_door"))
     assert cfg.demo.env_id == cfg.env.id or "hs_rrt" not in planners
+
+
+@pytest.mark.parametrize("figure", FIGURES)
+def test_a_figure_is_its_env_and_planners_over_the_shared_base(figure):
+    """Each figure file names only its env, its planners and itself; the rest is _base.yaml's,
+    and lands where `make figures` resumes it."""
+    cfg = make_cfg(f"+figure={figure}", "scale=smoke", return_hydra_config=True)
+    assert cfg.hydra.sweep.dir == f"outputs/experiments/smoke/{figure}"
+    assert cfg.hydra.sweep.subdir == f"{figure}/{cfg.planner.name}/seed={cfg.seed}"
+    lines = (ROOT / "experiments" / "figure" / f"{figure}.yaml").read_text().splitlines()
+    text = "\n".join(line for line in lines if not line.lstrip().startswith("#"))
+    assert "budget" not in text and "sweep:" not in text and "smoothing" not in text
+
+
+def test_smoothing_rate_is_a_default_of_every_env():
+    """The DualHallway family's rate is the default (conf/env/_defaults.yaml); only
+    CascadingLockDoor, whose rate the paper gives apart, sets its own."""
+    setting = [
+        p.stem for p in (CONF / "env").glob("[!_]*.yaml") if "smoothing_rate" in p.read_text()
+    ]
+    assert setting == ["cascading_lock_door"]
+    for env in ("dual_hallway", "sideways", "distractors", "distractors_obstacles", "minigrid"):
+        assert make_cfg(f"env={env}").env.smoothing_rate == pytest.approx(1e-5)
+    assert make_cfg("env=cascading_lock_door").env.smoothing_rate == pytest.approx(1e-3)
+    assert make_cfg("env=sideways", "env.smoothing_rate=0.01").smoothing.rate == 0.01
 
 
 def test_hs_rrt_runs_on_its_demonstrations_instance_unless_told_otherwise():

@@ -7,6 +7,5 @@ defaults:
 name: cascading_lock_door
 id: CARRT/CascadingLockDoor-v0
 kwargs: {}
-# Laplace smoothing growth per iteration for CA-RRT (the paper: 1e-5 on the DualHallway family,
-# 1e-3 on CascadingLockDoor).
+# the paper's Laplace smoothing rate here (the DualHallway family's is the default: env/_defaults.yaml)
 smoothing_rate: 1.0e-3

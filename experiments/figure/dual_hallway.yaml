@@ -1,21 +1,14 @@
 # @package _global_
 # The paper's Figure 3a: DualHallway.
 #   python -m carrt.run -m +figure=dual_hallway seed='range(100)'
-# (`make figures` runs every figure, resumably; `make figures SCALE=smoke` a small version.)
-# seed picks the map instance and the planner's stream: 100 maps, none a demonstration's
-# (HS-RRT runs on its demonstration's map, with 100 streams). Budget and smoothing: the paper's.
+# (`make figures` runs every figure, resumably; `make figures SCALE=smoke` a small version;
+# the budget, smoothing and output dirs every figure shares: _base.yaml.)
 defaults:
+  - _base
   - override /env: dual_hallway
-  - override /smoothing: laplace
 
 figure: dual_hallway
-budget: 20000
-
 hydra:
   sweeper:
     params:
       planner: rrt,weighted_rrt,ca_rrt,hs_rrt,go_explore,oracle
-  sweep:
-    # fixed, so that re-running the same command resumes instead of starting over
-    dir: outputs/experiments/${scale}/${figure}
-    subdir: ${env.name}/${planner.name}/seed=${seed}
