@@ -5,6 +5,9 @@ same run hold. Each section times its contenders interleaved, in rounds, and rep
 
     python -m carrt.bench                  # every section
     python -m carrt.bench --only sim       # one section (see --help for them all)
+
+Timings only: the parameter studies behind the configs' choices (how far CA-RRT's rollouts
+reach) are `python -m carrt.studies`.
 """
 
 from __future__ import annotations
@@ -220,7 +223,7 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
 
     cfg = compose(["planner=ca_rrt", f"env.id={env_id}"])
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
-    policy_module._LOADED.clear()
+    policy_module.unload_all()  # a new process: the checkpoint is read again
     ca = hydra.utils.instantiate(cfg.planner, _convert_="all")  # trains if missing
     seeds = (0, 1, 2, 3, 4)
     ratios: dict[str, list[float]] = {"cold": [], "warm": [], "sweep": []}
@@ -349,78 +352,6 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     print("   policy costs its signature and the network from the signature)")
 
 
-def bench_rollouts(instances: int = 12) -> None:
-    """How far CA-RRT's seeding rollouts reach (positions, mean over instances) for several K x N:
-    the measurement behind conf/planner/ca_rrt.yaml's choice. Not a timing."""
-    import hydra
-
-    from carrt.planners import ca_rrt
-
-    cfg = compose(["planner=ca_rrt"])
-    prior = hydra.utils.instantiate(cfg.planner, _convert_="all").prior
-    print(f"\n== CA-RRT rollout reach, mean positions over instances 0-{instances - 1} ==")
-    for env_id in ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0"):
-        for k, n in ((4, 100), (4, 200), (8, 100), (8, 200), (16, 100)):
-            reach = []
-            for s in range(instances):
-                problem = make_problem(env_id, s)
-                planner = ca_rrt(prior.policy, prior.smoothing, list(cfg.hand_weights), k, n)
-                reach.append(planner.explore(problem, np.random.default_rng(s), 0).positions_seeded)
-            total = len(problem.reachable)
-            print(f"  {env_id:30s} K={k:2d} N={n:3d}  {np.mean(reach):6.1f} of {total}")
-
-
-def bench_policies(instances: int = 20, training_seeds: tuple[int, ...] = (0, 1, 2)) -> None:
-    """How far CA-RRT's rollouts reach with the network read cell by cell (bc=cnn) and with
-    3x3 stride-2 convolutions over the pixels, each trained with several seeds: the
-    measurement behind conf/bc/cnn.yaml's choice. The spread between training seeds of one
-    shape is as wide as the gap between shapes. Not a timing."""
-    import hydra
-
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
-
-    shapes = {
-        "cells (cnn)": [],
-        "pixels 3x3/2": ["bc.model.kernels=[3,3]", "bc.model.strides=[2,2]"],
-    }
-    envs = ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0")
-    envs += ("CARRT/DualHallwayDistractors-v0",)
-    problems = {}
-    for env_id in envs:
-        for s in range(instances):
-            sim = Simulator.make(env_id, s)
-            problems[env_id, s] = (sim, reachable_positions(sim.env))
-    print(
-        f"\n== CA-RRT rollout reach (K=8, N=200) by network shape and training seed, mean "
-        f"positions over instances 0-{instances - 1} =="
-    )
-    print(
-        f"  {'shape':14s} {'seed':>4s} {'accuracy':>9s} "
-        + " ".join(f"{e[6:-3]:>24s}" for e in envs)
-    )
-    for shape, overrides in shapes.items():
-        means = []
-        for seed in training_seeds:
-            cfg = compose(["planner=ca_rrt", f"bc.seed={seed}", *overrides])
-            planner = hydra.utils.instantiate(cfg.planner, _convert_="all")
-            row = []
-            for env_id in envs:
-                reach = []
-                for s in range(instances):
-                    sim, reachable = problems[env_id, s]
-                    sim.reset(seed=s)
-                    problem = Problem(sim, env_id, s, reachable)
-                    result = planner.explore(problem, np.random.default_rng(s), 0)
-                    reach.append(result.positions_seeded)
-                row.append(float(np.mean(reach)))
-            means.append(row)
-            accuracy = planner.prior.policy.meta["train_accuracy"]
-            print(f"  {shape:14s} {seed:4d} {accuracy:9.3f} " + " ".join(f"{r:24.1f}" for r in row))
-        mean = np.mean(means, axis=0)
-        print(f"  {shape:14s} {'mean':>4s} {'':9s} " + " ".join(f"{r:24.1f}" for r in mean))
-
-
 def _sweep(sweep_dir, seeds: int, *overrides: str) -> float:
     """Wall seconds of one weighted-RRT sweep on DualHallway, as a user runs it."""
     import subprocess
@@ -512,8 +443,6 @@ SECTIONS: dict[str, Callable[[], None]] = {
     "planners": bench_planners,
     "ca_rrt": bench_ca_rrt,
     "views": bench_views,
-    "rollouts": bench_rollouts,
-    "policies": bench_policies,
     "sweep": bench_sweep,
 }
 

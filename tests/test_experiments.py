@@ -79,6 +79,15 @@ def test_smoothing_rate_is_a_default_of_every_env():
     assert make_cfg("env=sideways", "env.smoothing_rate=0.01").smoothing.rate == 0.01
 
 
+def test_the_rollout_study_prints_every_k_x_n_on_every_env(capsys):
+    from carrt import studies
+
+    studies.rollouts(instances=1)
+    lines = [line for line in capsys.readouterr().out.splitlines() if " K=" in line]
+    assert len(lines) == 2 * 5 and all(" of 2" in line for line in lines)
+    assert sum("K= 8 N=200" in line for line in lines) == 2
+
+
 def test_hs_rrt_runs_on_its_demonstrations_instance_unless_told_otherwise():
     cfg = make_cfg("planner=hs_rrt", "seed=7")
     assert cfg.instance == cfg.demo.instance == 1_000_000 and cfg.seed == 7

@@ -14,14 +14,14 @@ The paper gives no kernel sizes, strides or channel counts. We choose (conf/bc/c
   before the first fully-connected layer, where most of the parameters are.
 
 Every view new to CA-RRT goes through the network on a CPU, inside the planning loop, so its
-cost is the planner's cost: this shape needs ~430k multiply-adds a view, against 2.25M for
+cost is the planner's cost: this shape needs several times fewer multiply-adds a view than
 3 x 3 stride-2 convolutions over the pixels (`kernels: [3, 3]`, `strides: [2, 2]`, still
 available), and its first layer reads each tile on its own, so that CA-RRT computes it once
-per kind of tile and never draws the image (carrt/bc/inference.py). It guides as well:
-averaged over three training seeds its rollouts reach as far as the pixel version's on
-DualHallway, Sideways and Distractors (`python -m carrt.bench --only policies`; the spread
-between seeds of one shape is wider than the gap between shapes). An odd kernel is padded to
-keep the size ("same"); a kernel equal to its stride is not padded.
+per kind of tile and never draws the image (carrt/bc/inference.py). Whether it guides as well
+is a measurement, not a property of the shape: `python -m carrt.studies --only policies`
+prints how far the rollouts of both shapes reach, for several training seeds (README, "The
+paper's experiments"). An odd kernel is padded to keep the size ("same"); a kernel equal to
+its stride is not padded.
 """
 
 from __future__ import annotations

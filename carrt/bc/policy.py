@@ -84,6 +84,12 @@ SIGNATURE_BYTES = CELLS * CELLS * np.dtype(KIND_DTYPE).itemsize
 _LOADED: dict[str, ClonedPolicy] = {}
 
 
+def unload_all() -> None:
+    """Forget every policy this process loaded, as a new process knows none: the next
+    `load_policy` reads its checkpoint again (the benchmark's cold start)."""
+    _LOADED.clear()
+
+
 def load_policy(demo: Any, bc: Any, models_dir: str | Path = "outputs/models") -> ClonedPolicy:
     """The policy cloned from `demo` with the `bc` recipe: the package's shipped checkpoint
     when it has that one, else the one in `models_dir`, trained on demand when missing. Its

@@ -14,8 +14,8 @@ smoothing: ${smoothing}
 fallback: ${hand_weights}
 # K rollouts of N steps (the paper's Algorithm 1 gives neither). Chosen so that the rollouts
 # reach about as far as the paper's (~101 of 213 positions on DualHallway, ~83 of 201 on
-# Sideways): with the shipped demonstration, 8 x 200 reaches 95.4 and 85.2 on average over
-# instances 0-11 (`python -m carrt.bench --only rollouts`, which also shows 4x100, 4x200, 8x100,
-# 16x100). These 1,600 steps are counted in env_steps, not in iterations.
+# Sideways): `python -m carrt.studies --only rollouts` prints how far 8 x 200 reaches with the
+# shipped demonstration, beside 4x100, 4x200, 8x100 and 16x100. These 1,600 steps are counted
+# in env_steps, not in iterations.
 rollouts: 8
 rollout_steps: 200
