@@ -5,7 +5,7 @@
     python -m carrt.demos.make dual_hallway --out /tmp/demos
 
 They are recorded on instance 1_000_000 (`DEMO_INSTANCE`), outside every sweep's seed range,
-so that no evaluation run ever sees the map a demonstration was played on (ARCHITECTURE.md).
+so that no evaluation run ever sees the map a demonstration was played on (docs/ARCHITECTURE.md).
 Their metadata says they come from the scripted tester (source "scripted"), not a person.
 """
 

@@ -2,7 +2,7 @@
 
 They are made by the scripted tester (`python -m carrt.demos.make`) on instance 1_000_000
 (`DEMO_INSTANCE`), outside every sweep's seed range, so that no evaluation run ever sees the map
-a demonstration was played on (ARCHITECTURE.md). conf/demo/<name>.yaml loads each one.
+a demonstration was played on (docs/ARCHITECTURE.md). conf/demo/<name>.yaml loads each one.
 """
 
 from __future__ import annotations
