@@ -5,7 +5,7 @@ defaults:
   - _self_
   - demo: dual_hallway
   # every env's keys and defaults, then the env's own
-  - env/_defaults
+  - env_defaults
   - env: dual_hallway
   - planner: ca_rrt
   - bc: cnn

@@ -7,5 +7,6 @@ defaults:
 name: cascading_lock_door
 id: CARRT/CascadingLockDoor-v0
 kwargs: {}
-# the paper's Laplace smoothing rate here (the DualHallway family's is the default: env/_defaults.yaml)
+# the paper's Laplace smoothing rate here (the DualHallway family's is the default:
+# conf/env_defaults.yaml)
 smoothing_rate: 1.0e-3

@@ -1,5 +1,6 @@
+# @package env
 # What every env has, and its defaults: conf/config.yaml loads this before the env chosen
-# (conf/env/<name>.yaml), whose own values win. Not an env of its own.
+# (conf/env/<name>.yaml), whose own values win. Outside conf/env/, so it is no env of its own.
 name: ???
 id: ???
 kwargs: {}
