@@ -69,9 +69,7 @@ def test_a_figure_is_its_env_and_planners_over_the_shared_base(figure):
 def test_smoothing_rate_is_a_default_of_every_env():
     """The DualHallway family's rate is the default (conf/env_defaults.yaml); only
     CascadingLockDoor, whose rate the paper gives apart, sets its own."""
-    setting = [
-        p.stem for p in (CONF / "env").glob("*.yaml") if "smoothing_rate" in p.read_text()
-    ]
+    setting = [p.stem for p in (CONF / "env").glob("*.yaml") if "smoothing_rate" in p.read_text()]
     assert setting == ["cascading_lock_door"]
     for env in ("dual_hallway", "sideways", "distractors", "distractors_obstacles", "minigrid"):
         assert make_cfg(f"env={env}").env.smoothing_rate == pytest.approx(1e-5)
