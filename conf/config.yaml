@@ -6,6 +6,8 @@ defaults:
   - carrt_config
   - _self_
   - demo: dual_hallway
+  # every env's keys and defaults, then the env's own
+  - env_defaults
   - env: dual_hallway
   - planner: ca_rrt
   - bc: cnn
