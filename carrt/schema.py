@@ -124,6 +124,33 @@ class BCConfig:
     seed: int = MISSING
 
 
+@dataclass
+class EnvConfig:
+    """conf/env_defaults.yaml and conf/env/*.yaml: a game and its parameters."""
+
+    name: str = MISSING
+    id: str = MISSING
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    smoothing_rate: float = MISSING
+
+
+@dataclass
+class LaplaceConfig:
+    """conf/smoothing/laplace.yaml: the paper's schedule (Sec. III)."""
+
+    _target_: str = MISSING
+    alpha0: float = MISSING
+    rate: float = MISSING
+    cutoff: float = MISSING
+
+
+@dataclass
+class NoSmoothingConfig:
+    """conf/smoothing/none.yaml."""
+
+    _target_: str = MISSING
+
+
 SCHEMAS = {
     (None, "carrt_config"): CarrtConfig,
     ("schema/planner", "rrt"): RRTConfig,
@@ -133,6 +160,9 @@ SCHEMAS = {
     ("schema/planner", "oracle"): OracleConfig,
     ("schema/demo", "demo"): DemoConfig,
     ("schema/bc", "bc"): BCConfig,
+    ("schema/env", "env"): EnvConfig,
+    ("schema/smoothing", "laplace"): LaplaceConfig,
+    ("schema/smoothing", "none"): NoSmoothingConfig,
 }
 
 

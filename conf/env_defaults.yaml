@@ -1,6 +1,9 @@
 # @package env
 # What every env has, and its defaults: conf/config.yaml loads this before the env chosen
 # (conf/env/<name>.yaml), whose own values win. Outside conf/env/, so it is no env of its own.
+defaults:
+  - /schema/env@_here_: env  # its keys and their types
+  - _self_
 name: ???
 id: ???
 kwargs: {}
