@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from carrt import records
+from carrt.checks import integer
 from carrt.analysis.runs import AggregateError, Run, find_run_dirs, milestone, read_runs
 from carrt.analysis.stats import (
     BOOTSTRAP_RESAMPLES,
@@ -274,8 +275,7 @@ def comparisons_frame(runs: pd.DataFrame) -> pd.DataFrame:
 
 def aggregate(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate:
     """Read every complete run dir under `dirs` and aggregate it (nothing is written)."""
-    if isinstance(grid, bool) or not isinstance(grid, int) or grid < 2:
-        raise AggregateError(f"grid={grid!r} is not valid: it must be an integer >= 2")
+    integer("grid", grid, minimum=2, error=AggregateError)
     dirs = [Path(d) for d in dirs]
     if not dirs:
         raise AggregateError("no dirs given: pass one or more run or sweep dirs")
