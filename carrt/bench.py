@@ -19,7 +19,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 
-import carrt.envs  # noqa: F401  (registers the ids)
+from carrt.planners import Problem
 from carrt.sim import Simulator
 
 
@@ -36,15 +36,6 @@ def interleaved(contenders: dict[str, tuple[Callable[[int], None], int]], rounds
         for name, (fn, n) in contenders.items():
             samples[name].append(_time_per_call(fn, n))
     return {name: statistics.median(s) for name, s in samples.items()}
-
-
-def make_problem(env_id: str, instance: int):
-    """A fresh Simulator on the instance, with its exact reachable positions."""
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
-
-    sim = Simulator.make(env_id, instance)
-    return Problem(sim, env_id, instance, reachable_positions(sim.env))
 
 
 def _tree_states(sim: Simulator, n: int, rng: np.random.Generator) -> list:
@@ -128,11 +119,7 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     """Iterations per second of each planner at the full budget (no stop at saturation), and the
     fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
     instance and random stream, so that both do exactly the same expansions; one core."""
-    from carrt.planners import Problem
     from carrt.planners.naive import NaiveRRT
-
-    def problem(seed: int) -> Problem:
-        return make_problem(env_id, seed)
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
         start = time.perf_counter()
@@ -145,7 +132,7 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     weighted = planners["weighted_rrt"]
     naive = NaiveRRT(weighted.prior.weights)
     seeds = (0, 1, 2)
-    probs = {s: problem(s) for s in seeds}
+    probs = {s: Problem.make(env_id, s) for s in seeds}
 
     # like for like: same expansions, so the ratio is the cost of an expansion
     like_iters = 3000
@@ -212,7 +199,7 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     from carrt.bc import policy as policy_module
 
     def timed(planner, instance: int, rng_seed: int):
-        prob = make_problem(env_id, instance)
+        prob = Problem.make(env_id, instance)
         gc.freeze()  # as carrt.run does before a run
         start = time.perf_counter()
         result = planner.explore(prob, np.random.default_rng(rng_seed), budget, False)
@@ -283,7 +270,7 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     threadpool_limits(1, user_api="blas")
     net = PaperCNN().eval()
     engine = compile_network(net)
-    problem = make_problem(env_id, 0)
+    problem = Problem.make(env_id, 0)
     sim = problem.sim
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
     states = _tree_states(sim, 400, np.random.default_rng(0))
@@ -363,7 +350,7 @@ def bench_rollouts(instances: int = 12) -> None:
         for k, n in ((4, 100), (4, 200), (8, 100), (8, 200), (16, 100)):
             reach = []
             for s in range(instances):
-                problem = make_problem(env_id, s)
+                problem = Problem.make(env_id, s)
                 planner = ca_rrt(prior.policy, prior.smoothing, list(cfg.hand_weights), k, n)
                 reach.append(planner.explore(problem, np.random.default_rng(s), 0).positions_seeded)
             total = len(problem.reachable)
@@ -377,20 +364,12 @@ def bench_policies(instances: int = 20, training_seeds: tuple[int, ...] = (0, 1,
     shape is as wide as the gap between shapes. Not a timing."""
     import hydra
 
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
-
     shapes = {
         "cells (cnn)": [],
         "pixels 3x3/2": ["bc.model.kernels=[3,3]", "bc.model.strides=[2,2]"],
     }
     envs = ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0")
     envs += ("CARRT/DualHallwayDistractors-v0",)
-    problems = {}
-    for env_id in envs:
-        for s in range(instances):
-            sim = Simulator.make(env_id, s)
-            problems[env_id, s] = (sim, reachable_positions(sim.env))
     print(
         f"\n== CA-RRT rollout reach (K=8, N=200) by network shape and training seed, mean "
         f"positions over instances 0-{instances - 1} =="
@@ -408,9 +387,7 @@ def bench_policies(instances: int = 20, training_seeds: tuple[int, ...] = (0, 1,
             for env_id in envs:
                 reach = []
                 for s in range(instances):
-                    sim, reachable = problems[env_id, s]
-                    sim.reset(seed=s)
-                    problem = Problem(sim, env_id, s, reachable)
+                    problem = Problem.make(env_id, s)
                     result = planner.explore(problem, np.random.default_rng(s), 0)
                     reach.append(result.positions_seeded)
                 row.append(float(np.mean(reach)))

@@ -30,21 +30,21 @@ from collections import deque
 import gymnasium as gym
 from minigrid.core.world_object import Door
 
-from carrt.envs.objects import encode_full, encode_grid_full
-from carrt.sim import (
+from carrt.objects import encode_full, encode_grid_full
+from carrt.sim import TERMINAL_TYPES, Simulator, unwrap_minigrid
+from carrt.state import (
     DROP,
     DX,
     DY,
     N_ACTIONS,
     PICKUP,
-    TERMINAL_TYPES,
+    STATE_MASK,
     TOGGLE,
-    Simulator,
+    Position,
     State,
-    unwrap_minigrid,
+    position,
 )
 
-Position = tuple[int, int]
 _CACHE: dict[tuple, frozenset[Position]] = {}
 # minigrid's door state codes (MultiLockDoor keeps the same two for an unlocked door)
 _DOOR_OPEN, _DOOR_CLOSED = 0, 1
@@ -79,7 +79,7 @@ def reachable_positions(env: gym.Env) -> frozenset[Position]:
     key = instance_key(env)
     if key not in _CACHE:
         # A copy: restoring moves objects between cells, and a Simulator already built on the env
-        # holds references to them (~1 ms, once per instance).
+        # holds references to them (once per instance).
         sim = Simulator(copy.deepcopy(unwrap_minigrid(env)))
         _CACHE[key] = frozenset(_QuotientSearch(sim).run())
     return _CACHE[key]
@@ -89,7 +89,7 @@ class _QuotientSearch:
     def __init__(self, sim: Simulator):
         self.sim = sim
         self.width, self.height = sim.width, sim.height
-        self.cells = sim._cells
+        self.cells = sim.cells  # live: restoring the sim moves objects
         self.neighbours = [
             [
                 (d, (y + DY[d]) * self.width + x + DX[d])
@@ -99,22 +99,22 @@ class _QuotientSearch:
             for y in range(self.height)
             for x in range(self.width)
         ]
-        self.doors = [i for i, o in enumerate(sim._objs) if isinstance(o, Door)]
+        self.doors = [i for i, o in enumerate(sim.objects) if isinstance(o, Door)]
 
     def _normalize(self, objs: tuple[int, ...]) -> tuple[int, ...]:
         """Reduction 2: every unlocked door open."""
-        if not any(objs[i] & 0xFF == _DOOR_CLOSED for i in self.doors):
+        if not any(objs[i] & STATE_MASK == _DOOR_CLOSED for i in self.doors):
             return objs
         codes = list(objs)
         for i in self.doors:
-            if codes[i] & 0xFF == _DOOR_CLOSED:
-                codes[i] = codes[i] & ~0xFF | _DOOR_OPEN
+            if codes[i] & STATE_MASK == _DOOR_CLOSED:
+                codes[i] = codes[i] & ~STATE_MASK | _DOOR_OPEN
         return tuple(codes)
 
     def _locks(self) -> int:
         total = 0
         for i in self.doors:
-            door = self.sim._objs[i]
+            door = self.sim.objects[i]
             locks = getattr(door, "locks", None)
             total += len(locks) if locks is not None else int(door.is_locked)
         return total
@@ -142,13 +142,13 @@ class _QuotientSearch:
 
     def upper_bound(self, start: int) -> int:
         """Cells not walled off by static (untracked, never-passable) objects."""
-        mutable = {id(o) for o in self.sim._objs}
+        slot = self.sim.slot
         seen, frontier = {start}, [start]
         while frontier:
             i = frontier.pop()
             for _, j in self.neighbours[i]:
                 obj = self.cells[j]
-                if j not in seen and (obj is None or id(obj) in mutable or obj.can_overlap()):
+                if j not in seen and (obj is None or slot(obj) is not None or obj.can_overlap()):
                     seen.add(j)
                     frontier.append(j)
         return len(seen)
@@ -162,7 +162,7 @@ class _QuotientSearch:
             moves.append(PICKUP)
         # toggles that can change the world: not those of an unlocked door (open/closed is
         # dropped from the state); a box can be both picked up and opened
-        if id(obj) in self.sim._slot and not (isinstance(obj, Door) and not obj.is_locked):
+        if self.sim.slot(obj) is not None and not (isinstance(obj, Door) and not obj.is_locked):
             moves.append(TOGGLE)
         return moves
 
@@ -219,7 +219,7 @@ def reachable_positions_bruteforce(
     try:
         seen: set[State] = {start}
         queue = deque([start])
-        positions = {Simulator.position(start)}
+        positions = {position(start)}
         while queue:
             state = queue.popleft()
             for action in range(N_ACTIONS - 1):  # `done` changes nothing
@@ -229,7 +229,7 @@ def reachable_positions_bruteforce(
                 if child in seen:
                     continue
                 seen.add(child)
-                positions.add(Simulator.position(child))
+                positions.add(position(child))
                 if not terminal:
                     queue.append(child)
                 if max_states is not None and len(seen) > max_states:

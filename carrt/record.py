@@ -30,11 +30,10 @@ import gymnasium as gym
 
 from carrt.demos import Demonstration, save_demo
 from carrt.demos.shipped import DEMO_INSTANCE
-from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
+from carrt.state import ACTION_NAMES, DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 CONFIG_NAME = "carrt_record"
-ACTION_NAMES = ("left", "right", "forward", "pickup", "drop", "toggle", "done")
 # pygame key names -> minigrid actions (minigrid.manual_control.ManualControl's, plus aliases)
 KEY_TO_ACTION = {
     "left": LEFT,
@@ -216,8 +215,6 @@ def main(argv: list[str] | None = None) -> int:
     if problem is not None:
         print(no_display_message(problem, argv), file=sys.stderr)
         return EXIT_NO_DISPLAY
-
-    import carrt.envs  # noqa: F401  (registers the paper's ids)
 
     env_kwargs = OmegaConf.to_container(cfg.env.kwargs, resolve=True)
     env = gym.make(

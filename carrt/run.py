@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import gc
 import hashlib
-import importlib
 import json
 import os
 import platform
@@ -35,12 +34,10 @@ from hydra.errors import InstantiationException
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt import records
 from carrt.cli import hydra_argv
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
-from carrt.sim import Simulator
 from carrt.sweep import clear_failure, record_failure
 
 PACKAGES = ("carrt", "minigrid", "gymnasium", "numpy", "torch", "hydra-core", "pandas")
@@ -128,18 +125,15 @@ def _planner_config(planner: Mapping[str, Any]) -> DictConfig:
 
 
 def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
-    # Imported here, not only at the top: a joblib worker receives `main` pickled by value from
-    # `__main__` and never runs this module's imports, and the import registers the paper's ids.
-    # (import_module, not an import statement, so that no linter takes it for a duplicate.)
-    importlib.import_module("carrt.envs")
     cfg = resolved(cfg)
     instance = _non_negative_int("instance", cfg["instance"])
     env_id, kwargs = cfg["env"]["id"], cfg["env"]["kwargs"]
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=instance)
-    sim = Simulator(env)
-    reachable = _reachable(env, env_id, kwargs, instance)
-    return Problem(sim=sim, env_id=env_id, instance=instance, reachable=reachable)
+    return Problem.make(
+        env_id,
+        instance,
+        ground_truth=lambda env: _reachable(env, env_id, kwargs, instance),
+        **kwargs,
+    )
 
 
 def explore(

@@ -1,24 +1,20 @@
 """Fast snapshot / restore / step over any `MiniGridEnv`.
 
 A planner restores a tree node, steps once and snapshots the result, tens of thousands of times
-per run. minigrid's own `step` spends ~140 of its ~150 us building an observation the planner
-never reads, and `copy.deepcopy` of an env costs ~600 us. The `Simulator` instead applies
-minigrid's transition (the body of `MiniGridEnv.step`, through the objects' own `can_overlap`,
-`can_pickup` and `toggle`, so custom objects keep their semantics) and keeps the env's
-attributes (`agent_pos`, `agent_dir`, `carrying`, `grid`) in sync, so that rendering the env
-shows the simulator's state.
+per run. minigrid's own `step` builds an observation the planner never reads, and
+`copy.deepcopy` of an env copies every object of the grid (`make bench` measures both against
+this). The `Simulator` instead applies minigrid's transition (the body of `MiniGridEnv.step`,
+through the objects' own `can_overlap`, `can_pickup` and `toggle`, so custom objects keep their
+semantics) and keeps the env's attributes (`agent_pos`, `agent_dir`, `carrying`, `grid`) in
+sync, so that rendering the env shows the simulator's state.
 
-A state is a small immutable tuple ``(x, y, direction, objects)``. ``objects`` holds one int per
-mutable object (every object that can be picked up or toggled, and box contents), packing where
-it lies and its encoded state: ``location << 8 | state`` with location 0 = not in the world (a
-box's hidden contents, an opened box), 1 = carried, ``2 + y * width + x`` = on that cell, and
-state = the third field of the object's full encoding (`carrt.envs.objects.encode_full`:
-minigrid's ``encode()``, or for carrt's objects their whole state, a MultiLockDoor's remaining
-locks included). Identical movable objects (same type, colour and contents) are
+A state is the small immutable tuple of `carrt.state`: ``(x, y, direction, objects)``, one code
+per mutable object. Identical movable objects (same type, colour and contents) are
 interchangeable, so their codes are kept sorted: equal game states give equal snapshots.
 (Boxes that hide something and the objects they hide keep their own slots: two look-alike boxes
 swapped then give two snapshots of one game state, which costs a few duplicate tree nodes,
-never a wrong one.)
+never a wrong one.) What else reads the map (the first-person view, the ground truth, the
+planners) reads it through the read-only views `agent`, `codes`, `cells`, `objects` and `slot`.
 
 What is not modelled: transitions that an env adds by overriding ``step`` (moving obstacles, say)
 and episode ends that such an override adds (a mission's success). Stepping onto goal or lava
@@ -27,6 +23,7 @@ ends the game as in minigrid, and `step` reports it, so that planners do not exp
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -34,17 +31,29 @@ import numpy as np
 from minigrid.core.world_object import Door, Wall, WorldObj
 from minigrid.minigrid_env import MiniGridEnv
 
-from carrt.envs.objects import encode_full
+from carrt.objects import encode_full
+from carrt.state import (
+    DONE,
+    DROP,
+    DX,
+    DY,
+    FORWARD,
+    LEFT,
+    LOC_CARRIED,
+    LOC_GONE,
+    LOC_GRID,
+    N_ACTIONS,
+    PICKUP,
+    RIGHT,
+    STATE_BITS,
+    STATE_MASK,
+    TOGGLE,
+    State,
+    pack,
+)
 from carrt.view import FirstPersonView
 
-State = tuple[int, int, int, tuple[int, ...]]
-
-# minigrid's DIR_TO_VEC: 0 right (+x), 1 down (+y), 2 left (-x), 3 up (-y)
-DX = (1, 0, -1, 0)
-DY = (0, 1, 0, -1)
-LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, DONE = range(7)
-N_ACTIONS = 7
-LOC_GONE, LOC_CARRIED, LOC_GRID = 0, 1, 2
+# the cell types that end the game when the agent steps on them, as in minigrid
 TERMINAL_TYPES = frozenset({"goal", "lava"})
 _OUTSIDE = Wall()
 
@@ -100,8 +109,6 @@ class Simulator:
     @classmethod
     def make(cls, env_id: str, seed: int, **kwargs: Any) -> Simulator:
         """Build the env `env_id` (any gymnasium id of a MiniGridEnv) on instance `seed`."""
-        import carrt.envs  # noqa: F401  (registers the paper's ids)
-
         env = gym.make(env_id, **kwargs)
         env.reset(seed=seed)
         return cls(env)
@@ -140,7 +147,7 @@ class Simulator:
 
         self._objs = objs
         self._slot = {id(o): i for i, o in enumerate(objs)}
-        self._codes = [loc << 8 | _state_code(o) for o, loc in zip(objs, locs, strict=True)]
+        self._codes = [pack(loc, _state_code(o)) for o, loc in zip(objs, locs, strict=True)]
         groups: dict[Any, list[int]] = {}
         hidden = {id(o.contains) for o in objs if o.contains is not None}
         for i, o in enumerate(objs):
@@ -165,7 +172,7 @@ class Simulator:
 
     def _update(self, obj: WorldObj, loc: int) -> None:
         slot = self._slot[id(obj)]
-        self._codes[slot] = loc << 8 | (self._codes[slot] & 0xFF)
+        self._codes[slot] = loc << STATE_BITS | (self._codes[slot] & STATE_MASK)
         if slot in self._group:
             self._canonicalize([self._group[slot]])
         self._objs_t = tuple(self._codes)
@@ -190,19 +197,19 @@ class Simulator:
         changed = [i for i, (a, b) in enumerate(zip(self._codes, objs, strict=True)) if a != b]
         # lift every changed object out first, so that swaps of places do not clobber each other
         for i in changed:
-            loc = self._codes[i] >> 8
+            loc = self._codes[i] >> STATE_BITS
             if loc >= LOC_GRID and cells[loc - LOC_GRID] is self._objs[i]:
                 cells[loc - LOC_GRID] = None
         for i in changed:
             obj, code = self._objs[i], objs[i]
-            loc = code >> 8
-            _set_state_code(obj, code & 0xFF)
+            loc = code >> STATE_BITS
+            _set_state_code(obj, code & STATE_MASK)
             if loc >= LOC_GRID:
                 cells[loc - LOC_GRID] = obj
                 obj.cur_pos = divmod(loc - LOC_GRID, width)[::-1]
         env.carrying = None
         for i, code in enumerate(objs):
-            if code >> 8 == LOC_CARRIED:
+            if code >> STATE_BITS == LOC_CARRIED:
                 env.carrying = self._objs[i]
         self._codes = list(objs)
         self._objs_t = objs
@@ -254,7 +261,7 @@ class Simulator:
     def _after_toggle(self, obj: WorldObj, slot: int, index: int) -> None:
         now = self._cells[index]
         if now is obj:
-            code = (self._codes[slot] & ~0xFF) | _state_code(obj)
+            code = (self._codes[slot] & ~STATE_MASK) | _state_code(obj)
             if code != self._codes[slot]:
                 self._codes[slot] = code
                 self._objs_t = tuple(self._codes)
@@ -264,11 +271,35 @@ class Simulator:
         if now is not None:
             self._update(now, LOC_GRID + index)
 
-    # -- reading a state -------------------------------------------------------------------------
+    # -- read-only views of the current state ------------------------------------------------------
+    # What the view, the ground truth and the planners read. `cells` and `objects` are the
+    # Simulator's own lists, live (restoring moves objects between cells): read them, never
+    # write them.
 
-    @staticmethod
-    def position(state: State) -> tuple[int, int]:
-        return state[0], state[1]
+    @property
+    def agent(self) -> tuple[int, int, int]:
+        """Where the agent stands and the way it faces: (x, y, direction)."""
+        return self._x, self._y, self._d
+
+    @property
+    def codes(self) -> tuple[int, ...]:
+        """One code per mutable object, by slot (`carrt.state`): the state's last field."""
+        return self._objs_t
+
+    @property
+    def cells(self) -> Sequence[WorldObj | None]:
+        """The grid's cells, row by row (index y * width + x): the object on each, or None."""
+        return self._cells
+
+    @property
+    def objects(self) -> Sequence[WorldObj]:
+        """The mutable objects, by slot: `objects[i]` is the object whose code is `codes[i]`."""
+        return self._objs
+
+    def slot(self, obj: WorldObj) -> int | None:
+        """The object's slot in `codes`; None for an object the state does not track (a static
+        one: a wall, a goal, anything that can be neither picked up nor toggled)."""
+        return self._slot.get(id(obj))
 
     @property
     def fpv(self) -> FirstPersonView:

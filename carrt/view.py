@@ -9,7 +9,7 @@ same with a few numpy operations over what the Simulator already knows:
 - every cell of a view shows one tile: an object's, highlighted because it is visible; an
   occluded cell's; or the agent over what it carries. Each such kind of tile gets a number, the
   same for every map and tile size of the process (`cell_kind`, `agent_kind`). An object's
-  kind is told by its full encoding (`carrt.envs.objects.encode_full`), which holds whatever
+  kind is told by its full encoding (`carrt.objects.encode_full`), which holds whatever
   changes its look (a MultiLockDoor's remaining locks), where minigrid's encoding does not;
 - the map's static objects never change: their kinds are laid once into an array padded with
   wall (minigrid reads outside the grid as wall), and the mutable objects are laid over it from
@@ -29,12 +29,17 @@ same with a few numpy operations over what the Simulator already knows:
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from minigrid.core.grid import Grid
 from minigrid.core.world_object import Wall, WorldObj
 
-from carrt.envs.objects import BoundedGrid, decode_full, draw_tile, encode_full
+from carrt.objects import BoundedGrid, decode_full, draw_tile, encode_full
+from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK
+
+if TYPE_CHECKING:  # the Simulator builds its view: an import at run time would be a cycle
+    from carrt.sim import Simulator
 
 EMPTY = 1  # minigrid's OBJECT_TO_IDX["empty"]: a cell without an object encodes as (1, 0, 0)
 KIND_DTYPE = np.int16  # a signature holds one tile kind per cell, in this type
@@ -136,7 +141,7 @@ class FirstPersonView:
     (from the far end, j = 0, to the agent's row, size - 1) and column i.
     """
 
-    def __init__(self, sim):
+    def __init__(self, sim: Simulator):
         env = sim.env
         self.sim = sim
         self.size = size = int(env.agent_view_size)
@@ -150,9 +155,8 @@ class FirstPersonView:
         background[0] = cell_kind(_pack(Wall().encode()))
         background[0, pad : pad + width, pad : pad + height] = cell_kind(_pack((EMPTY, 0, 0)))
         background[1, pad : pad + width, pad : pad + height] = 1
-        mutable = {id(obj) for obj in sim._objs}
-        for index, obj in enumerate(sim._cells):
-            if obj is not None and id(obj) not in mutable:
+        for index, obj in enumerate(sim.cells):
+            if obj is not None and sim.slot(obj) is None:  # static: never changes
                 cell = (index % width + pad, index // width + pad)
                 background[(0, *cell)] = cell_kind(_pack(encode_full(obj)))
                 background[(1, *cell)] = bool(obj.see_behind())
@@ -169,7 +173,7 @@ class FirstPersonView:
             place[np.rot90(cell, -(d + 1)).T.reshape(-1)] = np.arange(size * size)
             self._rotated.append(place.tolist())
         # per object slot: its type and colour, packed (they never change; the state is in the code)
-        self._kind_color = [_pack(encode_full(obj)) & ~0xFF for obj in sim._objs]
+        self._kind_color = [_pack(encode_full(obj)) & ~0xFF for obj in sim.objects]
         self._agent_cell = (size - 1) * size + size // 2
         self._bits = 1 << np.arange(size, dtype=np.int64)  # a row's cells -> its bits
         # a mutable object's packed encoding -> its kind and whether the agent sees behind it
@@ -196,14 +200,14 @@ class FirstPersonView:
         size, width, place = self.size, self.sim.width, self._rotated[d]
         kind_color = self._kind_color
         seen, carried = [], None
-        for slot, code in enumerate(self.sim._codes):
-            loc = code >> 8
-            if loc >= 2:
-                u, v = (loc - 2) % width - x0, (loc - 2) // width - y0
+        for slot, code in enumerate(self.sim.codes):
+            loc = code >> STATE_BITS
+            if loc >= LOC_GRID:
+                u, v = (loc - LOC_GRID) % width - x0, (loc - LOC_GRID) // width - y0
                 if 0 <= u < size and 0 <= v < size:
-                    seen.append((place[u * size + v], kind_color[slot] | (code & 0xFF)))
-            elif loc == 1:
-                carried = kind_color[slot] | (code & 0xFF)
+                    seen.append((place[u * size + v], kind_color[slot] | (code & STATE_MASK)))
+            elif loc == LOC_CARRIED:
+                carried = kind_color[slot] | (code & STATE_MASK)
         return seen, carried
 
     def window(self, x0: int, y0: int, d: int, objects: list[tuple[int, int]]) -> np.ndarray:
@@ -249,8 +253,7 @@ class FirstPersonView:
         # objects are in the window or in its hands, each where it is and in what state.
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
-        sim = self.sim
-        x, y, d = sim._x, sim._y, sim._d
+        x, y, d = self.sim.agent
         x0, y0 = self._corner(x, y, d)
         objects, carried = self._in_sight(x0, y0, d)
         key = (x, y, d, carried, *objects)

@@ -8,8 +8,9 @@ from collections.abc import Callable, Iterable
 import numpy as np
 
 from carrt.envs.base import ExplorationEnv
-from carrt.envs.objects import encode_full
-from carrt.sim import DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
+from carrt.objects import encode_full
+from carrt.sim import Simulator
+from carrt.state import DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 ALL_ACTIONS = (LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE)
 WALK = (LEFT, RIGHT, FORWARD)

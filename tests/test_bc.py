@@ -262,8 +262,8 @@ def test_a_shipped_checkpoint_whose_weights_are_not_the_manifests_is_refused(
 
 
 def test_cached_and_uncached_probabilities_are_identical(policy):
-    sim = Simulator.make(DUAL, 3)
-    problem = Problem(sim, DUAL, 3, reachable_positions(sim.env))
+    problem = Problem.make(DUAL, 3)
+    sim = problem.sim
     planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-5, 0.5), HAND, 2, 30)
     planner.explore(problem, np.random.default_rng(0), 300)
     prior = planner.prior
@@ -382,13 +382,13 @@ def test_draws_invert_the_smoothed_cumulative(probs, iteration, u):
 
 
 def test_prior_switches_to_hand_weights_at_the_cutoff(policy):
-    sim = Simulator.make(DUAL, 0)
+    problem = Problem.make(DUAL, 0, ground_truth=None)
     planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-3, 0.5), HAND, 0, 0)
     prior = planner.prior
-    prior.start(Problem(sim, DUAL, 0))
-    state = sim.snapshot()
-    assert prior.cumulative(None, state, 399) != FixedPrior(HAND)._cum
-    assert prior.cumulative(None, state, 400) == FixedPrior(HAND)._cum
+    prior.start(problem)
+    state = problem.start
+    assert prior.cumulative(None, state, 399) != FixedPrior(HAND).cumulative()
+    assert prior.cumulative(None, state, 400) == FixedPrior(HAND).cumulative()
     # draws: from the hand weights from the cutoff on, whatever the policy says
     hand = FixedPrior(HAND)
     us = np.random.default_rng(0).random(500)
@@ -401,8 +401,7 @@ def test_prior_switches_to_hand_weights_at_the_cutoff(policy):
 
 
 def run_ca(policy, env_id, instance, seed, budget=1500):
-    sim = Simulator.make(env_id, instance)
-    problem = Problem(sim, env_id, instance, reachable_positions(sim.env))
+    problem = Problem.make(env_id, instance)
     planner = ca_rrt(policy, LaplaceSmoothing(0.1, 1e-5, 0.5), HAND, 3, 60)
     return problem, planner.explore(problem, np.random.default_rng(seed), budget)
 

@@ -17,7 +17,6 @@ import pytest
 from minigrid.core.world_object import Door
 from omegaconf import OmegaConf
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt import record
 from carrt.demos import (
     DEMO_INSTANCE,
@@ -33,7 +32,8 @@ from carrt.demos import (
     shipped_names,
 )
 from carrt.demos.storage import MAIN_FILE, SHIPPED_DIR, demo_metadata
-from carrt.sim import DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
+from carrt.sim import Simulator
+from carrt.state import DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 ROOT = Path(__file__).resolve().parents[1]
 DUAL, CLD = "CARRT/DualHallway-v0", "CARRT/CascadingLockDoor-v0"

@@ -19,14 +19,11 @@ from hydra import compose, initialize_config_dir
 from hypothesis import given
 from hypothesis import strategies as st
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt.bc import load_policy
 from carrt.bc.inference import GRID_BITS, _Linear, _Residual, _TileConv, on_grid, softmax
 from carrt.bc.model import TILE_SIZE
 from carrt.bc.policy import ClonedPolicy
 from carrt.planners import LaplaceSmoothing, Problem, ca_rrt
-from carrt.reach import reachable_positions
-from carrt.sim import Simulator
 from carrt.view import atlas, kinds_of
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
@@ -82,8 +79,7 @@ def nudged(policy: ClonedPolicy, ulps: int, seed: int) -> ClonedPolicy:
 
 def run_draws(policy: ClonedPolicy, env_id: str, instance: int, budget: int):
     """Every action a CA-RRT run draws (rollouts and expansions), and its result."""
-    sim = Simulator.make(env_id, instance)
-    problem = Problem(sim, env_id, instance, reachable_positions(sim.env))
+    problem = Problem.make(env_id, instance)
     planner = ca_rrt(policy, LaplaceSmoothing(rate=1e-5), HAND, rollouts=8, rollout_steps=200)
     prior, actions = planner.prior, []
     draw = prior.draw

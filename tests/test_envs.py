@@ -22,7 +22,7 @@ from minigrid.minigrid_env import MiniGridEnv
 
 import carrt.envs
 from carrt.envs import PAPER_ENVS, CascadingLockDoorEnv, DualHallwayEnv, HeavyBall, MultiLockDoor
-from carrt.envs.objects import (
+from carrt.objects import (
     CARRT_OBJECT_TO_IDX,
     BoundedGrid,
     decode_full,
@@ -31,7 +31,8 @@ from carrt.envs.objects import (
     encode_grid_full,
 )
 from carrt.reach import reachable_positions, reachable_positions_bruteforce
-from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
+from carrt.sim import Simulator
+from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 SEEDS = range(20)
 

@@ -20,7 +20,8 @@ from minigrid_fingerprint import fingerprint
 
 from carrt.envs import PAPER_ENVS, HeavyBall, MultiLockDoor
 from carrt.reach import reachable_positions
-from carrt.sim import DONE, Simulator
+from carrt.sim import Simulator
+from carrt.state import DONE
 
 IDS = list(PAPER_ENVS)
 TESTS = Path(__file__).resolve().parent

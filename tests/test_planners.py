@@ -8,12 +8,10 @@ import re
 import numpy as np
 import pytest
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt.demos import Demonstration
 from carrt.envs import PAPER_ENVS
-from carrt.planners import RRT, DemonstrationSeeder, FixedPrior, GoExplore, Oracle, Problem
+from carrt.planners import RRT, DemonstrationSeeder, FixedPrior, GoExplore, Oracle, Prior, Problem
 from carrt.planners.tree import PositionIndex, Tree
-from carrt.reach import reachable_positions
 from carrt.run import planner_rng
 from carrt.sim import Simulator
 
@@ -28,13 +26,6 @@ DEMO_ACTIONS = (2, 2, 2, 5, 1) * 4 + (2, 2, 2)
 # the oracle's breadth-first search over full states does not finish on these (see
 # test_oracle_is_tractable_on_cascading_lock_door_3)
 ORACLE_INTRACTABLE = {"CARRT/CascadingLockDoor-3-v0", "CARRT/CascadingLockDoor-4-v0"}
-
-
-def make_problem(env_id: str, instance: int) -> Problem:
-    sim = Simulator.make(env_id, instance)
-    return Problem(
-        sim=sim, env_id=env_id, instance=instance, reachable=reachable_positions(sim.env)
-    )
 
 
 def scripted_demo(env_id: str = DUAL, instance: int = DEMO_INSTANCE, actions=DEMO_ACTIONS):
@@ -119,7 +110,7 @@ def test_same_seed_same_run_different_seed_different_run(kind, make_rng):
     instance = instance_for(kind, 3)
 
     def once(seed):
-        result = make_planner(kind).explore(make_problem(DUAL, instance), make_rng(seed), 1500)
+        result = make_planner(kind).explore(Problem.make(DUAL, instance), make_rng(seed), 1500)
         return result.discoveries, result.iterations, result.env_steps, result.tree_size
 
     a, b, c = once(7), once(7), once(8)
@@ -136,14 +127,14 @@ def test_planner_rng_streams_differ_from_default_rng():
 
 @pytest.mark.parametrize("kind", ["rrt", "go_explore"])
 def test_exploring_the_same_problem_twice_gives_the_same_run(kind):
-    problem = make_problem(DUAL, 0)
+    problem = Problem.make(DUAL, 0)
     first = make_planner(kind).explore(problem, planner_rng(0), 500)
     second = make_planner(kind).explore(problem, planner_rng(0), 500)
     assert second.discoveries == first.discoveries
 
 
 def test_oracle_leaves_the_simulator_at_the_start():
-    problem = make_problem(DUAL, 0)
+    problem = Problem.make(DUAL, 0)
     first = Oracle().explore(problem, planner_rng(0), 1000)
     assert problem.sim.snapshot() == problem.start
     assert Oracle().explore(problem, planner_rng(1), 1000).discoveries == first.discoveries
@@ -160,7 +151,7 @@ def test_result_invariants(kind, env_id):
             "past the oracle's max_states (see test_oracle_stops_with_a_clear_error_at_its_bound)"
         )
     budget = 1000
-    problem = make_problem(env_id, instance_for(kind))
+    problem = Problem.make(env_id, instance_for(kind))
     result = make_planner(kind, env_id).explore(problem, planner_rng(1), budget)
     check_result(result, problem, budget)
     if kind in ("rrt", "weighted_rrt", "go_explore"):
@@ -181,7 +172,7 @@ def test_oracle_stops_with_a_clear_error_at_its_bound():
     # CascadingLockDoor-3's full state space is far past any bound (keys can lie anywhere): the
     # oracle must stop at max_states with a message naming it, not fill the memory.
     env_id = "CARRT/CascadingLockDoor-3-v0"
-    problem = make_problem(env_id, 0)
+    problem = Problem.make(env_id, 0)
     with pytest.raises(RuntimeError, match="max_states=20000"):
         Oracle(max_states=20000).explore(problem, planner_rng(0), 500)
     assert problem.sim.snapshot() == problem.start
@@ -201,7 +192,7 @@ def test_oracle_stops_with_a_clear_error_at_its_bound():
 )
 def test_stop_at_saturation_and_prefix_property(kind, env_id, instance, seed):
     budget = 20000
-    stopped_problem = make_problem(env_id, instance)
+    stopped_problem = Problem.make(env_id, instance)
     stopped = make_planner(kind).explore(stopped_problem, planner_rng(seed), budget)
     check_result(stopped, stopped_problem, budget)
     total = len(stopped_problem.reachable)
@@ -212,7 +203,7 @@ def test_stop_at_saturation_and_prefix_property(kind, env_id, instance, seed):
     if kind != "oracle":
         assert stopped.env_steps == stopped.iterations
 
-    full_problem = make_problem(env_id, instance)
+    full_problem = Problem.make(env_id, instance)
     full = make_planner(kind).explore(
         full_problem, planner_rng(seed), budget, stop_at_saturation=False
     )
@@ -228,8 +219,8 @@ def test_stop_at_saturation_and_prefix_property(kind, env_id, instance, seed):
 
 
 def test_a_smaller_budget_is_a_prefix_of_a_larger_one():
-    small = make_planner("weighted_rrt").explore(make_problem(DUAL, 2), planner_rng(2), 700)
-    large = make_planner("weighted_rrt").explore(make_problem(DUAL, 2), planner_rng(2), 3000)
+    small = make_planner("weighted_rrt").explore(Problem.make(DUAL, 2), planner_rng(2), 700)
+    large = make_planner("weighted_rrt").explore(Problem.make(DUAL, 2), planner_rng(2), 3000)
     assert small.iterations == 700
     assert small.discoveries == [d for d in large.discoveries if d[0] <= 700]
 
@@ -239,7 +230,7 @@ def test_a_smaller_budget_is_a_prefix_of_a_larger_one():
 
 @pytest.mark.parametrize("kind", ["rrt", "weighted_rrt", "hs_rrt", "go_explore", "oracle"])
 def test_budget_zero_gives_the_start_and_the_seeded_positions(kind):
-    problem = make_problem(DUAL, instance_for(kind))
+    problem = Problem.make(DUAL, instance_for(kind))
     result = make_planner(kind).explore(problem, planner_rng(0), 0)
     check_result(result, problem, 0)
     assert result.iterations == 0
@@ -257,13 +248,13 @@ def test_budget_zero_gives_the_start_and_the_seeded_positions(kind):
 @pytest.mark.parametrize("kind", ["rrt", "hs_rrt", "go_explore", "oracle"])
 @pytest.mark.parametrize("budget", [-1, -5, 1.5, 10.0, "10", None, True])
 def test_invalid_budget_is_refused_naming_the_value(kind, budget):
-    problem = make_problem(DUAL, instance_for(kind))
+    problem = Problem.make(DUAL, instance_for(kind))
     with pytest.raises(ValueError, match=re.escape(f"budget={budget!r}")):
         make_planner(kind).explore(problem, planner_rng(0), budget)
 
 
 def test_numpy_integer_budget_is_accepted():
-    problem = make_problem(DUAL, 0)
+    problem = Problem.make(DUAL, 0)
     result = RRT().explore(problem, planner_rng(0), np.int64(50))
     assert result.iterations == 50
 
@@ -276,7 +267,7 @@ def test_hs_rrt_seeds_the_demonstration(env_id):
     demo = scripted_demo(env_id)
     visited = demo_positions(demo)
     assert len(visited) >= 2, "the scripted demo should move"
-    problem = make_problem(env_id, DEMO_INSTANCE)
+    problem = Problem.make(env_id, DEMO_INSTANCE)
     result = make_planner("hs_rrt", env_id).explore(problem, planner_rng(0), 500)
     check_result(result, problem, 500)
     assert result.env_steps == result.iterations + len(demo.actions)
@@ -290,16 +281,16 @@ def test_hs_rrt_refuses_a_foreign_instance():
     demo = scripted_demo(DUAL, DEMO_INSTANCE)
     planner = RRT(seeder=DemonstrationSeeder(demo), name="hs_rrt")
     with pytest.raises(ValueError) as info:
-        planner.explore(make_problem(DUAL, 0), planner_rng(0), 100)
+        planner.explore(Problem.make(DUAL, 0), planner_rng(0), 100)
     message = str(info.value)
     assert "instance 1000" in message and "instance 0" in message
     # and a foreign env with the same instance number
     with pytest.raises(ValueError, match="CARRT/SidewaysDualHallway-v0"):
         planner.explore(
-            make_problem("CARRT/SidewaysDualHallway-v0", DEMO_INSTANCE), planner_rng(0), 100
+            Problem.make("CARRT/SidewaysDualHallway-v0", DEMO_INSTANCE), planner_rng(0), 100
         )
     # on its own env and instance it runs
-    result = planner.explore(make_problem(DUAL, DEMO_INSTANCE), planner_rng(0), 100)
+    result = planner.explore(Problem.make(DUAL, DEMO_INSTANCE), planner_rng(0), 100)
     assert result.iterations == 100
     assert result.positions_seeded == len(demo_positions(demo))
 
@@ -309,7 +300,7 @@ def test_hs_rrt_refuses_a_foreign_instance():
 
 @pytest.mark.parametrize("instance", [0, 1, 2, 5])
 def test_oracle_reference_line_on_dual_hallway(instance):
-    problem = make_problem(DUAL, instance)
+    problem = Problem.make(DUAL, instance)
     oracle = Oracle().explore(problem, planner_rng(instance), 20000)
     check_result(oracle, problem, 20000)
     total = len(problem.reachable)
@@ -321,22 +312,20 @@ def test_oracle_reference_line_on_dual_hallway(instance):
     assert oracle.saturated_at >= total - 1
     for kind in ("rrt", "weighted_rrt", "go_explore"):
         result = make_planner(kind).explore(
-            make_problem(DUAL, instance), planner_rng(instance), 20000
+            Problem.make(DUAL, instance), planner_rng(instance), 20000
         )
         if result.saturated_at is not None:
             assert result.saturated_at >= oracle.saturated_at, kind
 
 
 def test_oracle_needs_the_ground_truth():
-    sim = Simulator.make(DUAL, 0)
-    problem = Problem(sim=sim, env_id=DUAL, instance=0)
+    problem = Problem.make(DUAL, 0, ground_truth=None)
     with pytest.raises(ValueError, match="reachable"):
         Oracle().explore(problem, planner_rng(0), 10)
 
 
 def test_without_ground_truth_planners_never_saturate():
-    sim = Simulator.make("MiniGrid-DoorKey-5x5-v0", 0)
-    problem = Problem(sim=sim, env_id="MiniGrid-DoorKey-5x5-v0", instance=0)
+    problem = Problem.make("MiniGrid-DoorKey-5x5-v0", 0, ground_truth=None)
     result = RRT().explore(problem, planner_rng(0), 3000)
     assert result.saturated_at is None
     assert result.iterations == 3000
@@ -380,28 +369,28 @@ def test_fixed_prior_cumulative():
 def test_a_prior_with_only_cumulative_weights_is_inverted_for_it():
     """A prior written against `cumulative` alone explores as the same weights' `draw` does."""
 
-    class OnlyCumulative:
+    class OnlyCumulative(Prior):
         def __init__(self, weights):
             self._cum = np.cumsum(weights).tolist()
 
         def cumulative(self, node, state, iteration):
             return self._cum
 
-    a = RRT(prior=OnlyCumulative(WEIGHTS)).explore(make_problem(DUAL, 1), planner_rng(3), 3000)
-    b = RRT(prior=FixedPrior(WEIGHTS)).explore(make_problem(DUAL, 1), planner_rng(3), 3000)
+    a = RRT(prior=OnlyCumulative(WEIGHTS)).explore(Problem.make(DUAL, 1), planner_rng(3), 3000)
+    b = RRT(prior=FixedPrior(WEIGHTS)).explore(Problem.make(DUAL, 1), planner_rng(3), 3000)
     assert a.discoveries == b.discoveries and a.tree_size == b.tree_size
 
 
 def test_the_prior_steers_the_actions():
     # turning only: the agent never leaves its cell, and the tree holds its four directions
     turning = RRT(prior=FixedPrior([1, 1, 0, 0, 0, 0, 0])).explore(
-        make_problem(DUAL, 0), planner_rng(0), 500
+        Problem.make(DUAL, 0), planner_rng(0), 500
     )
     assert turning.positions_found == 1
     assert turning.tree_size == 4
     # never forward: nothing moves either, whatever else it does
     still = GoExplore(weights=[1, 1, 0, 1, 1, 1, 1]).explore(
-        make_problem(DUAL, 0), planner_rng(0), 500
+        Problem.make(DUAL, 0), planner_rng(0), 500
     )
     assert still.positions_found == 1
 
@@ -489,7 +478,7 @@ def test_tree_adds_a_state_once_and_never_offers_terminal_states():
 
 def test_rrt_never_expands_a_terminal_state():
     # DoorKey has a goal: it is found, but no expansion ever restores a state standing on it
-    problem = make_problem("MiniGrid-DoorKey-5x5-v0", 0)
+    problem = Problem.make("MiniGrid-DoorKey-5x5-v0", 0)
     sim = problem.sim
     env = sim.env
     goals = {

@@ -11,10 +11,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from minigrid.core.world_object import Ball, Box, Door, Key, Lava, Wall
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt.envs import PAPER_ENVS, CascadingLockDoorEnv, DualHallwayEnv
 from carrt.reach import instance_key, reachable_positions, reachable_positions_bruteforce
-from carrt.sim import PICKUP, Simulator
+from carrt.sim import Simulator
+from carrt.state import PICKUP
 
 
 def stock(env_id):

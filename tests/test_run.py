@@ -15,7 +15,7 @@ from hydra import compose, initialize_config_dir
 
 from carrt import records
 from carrt.planners import RRT, FixedPrior, Problem
-from carrt.reach import instance_key, reachable_positions
+from carrt.reach import instance_key
 from carrt.run import build_problem, config_hash, planner_rng, run
 from carrt.sim import Simulator
 
@@ -144,12 +144,7 @@ def test_instance_override_changes_the_map_not_the_planner_stream(tmp_path):
 
     # the planner's stream is seed 0's: the same run as the API's on instance 1000 with
     # planner_rng(0), not the one with seed 1000
-    problem = Problem(
-        sim=sim,
-        env_id="CARRT/DualHallway-v0",
-        instance=1000,
-        reachable=reachable_positions(sim.env),
-    )
+    problem = Problem.make("CARRT/DualHallway-v0", 1000)
     expected = RRT(prior=FixedPrior(WEIGHTS)).explore(problem, planner_rng(0), 300)
     assert [tuple(r) for r in frame.itertuples(index=False)] == expected.discoveries
     other = run(make_cfg("seed=1000"), tmp_path / "s1000")

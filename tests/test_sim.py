@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 from minigrid.core.world_object import Ball, Box, Door, Goal, Key, Lava
 from minigrid.minigrid_env import MiniGridEnv
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
-from carrt.envs import PAPER_ENVS, MultiLockDoor
-from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
+from carrt.envs import PAPER_ENVS, DualHallwayEnv, MultiLockDoor
+from carrt.sim import Simulator
+from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, position
 
 STOCK_IDS = [
     "MiniGrid-DoorKey-16x16-v0",
@@ -138,7 +138,7 @@ def test_snapshot_restore_roundtrip(env_id, actions, seed, shuffle):
         assert is_plain_state(snap)
         hash(snap)
         x, y, d, objs = snap
-        assert (x, y) == Simulator.position(snap) and d in range(4)
+        assert (x, y) == position(snap) and d in range(4)
 
     # restore in random order: the env shows exactly the recorded state
     order = list(range(len(records)))
@@ -387,7 +387,7 @@ def test_simulator_needs_a_reset_minigrid_env():
     with pytest.raises(ValueError, match="reset"):
         Simulator(gym.make("MiniGrid-DoorKey-5x5-v0"))
     with pytest.raises(ValueError, match="reset"):
-        Simulator(carrt.envs.DualHallwayEnv())
+        Simulator(DualHallwayEnv())
     with pytest.raises(TypeError, match="MiniGridEnv"):
         Simulator(gym.make("CartPole-v1"))
 

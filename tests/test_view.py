@@ -10,7 +10,6 @@ from helpers import explorer_actions
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
 from carrt.bc import PaperCNN
 from carrt.bc.inference import compile_network
 from carrt.envs import PAPER_ENVS

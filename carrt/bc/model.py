@@ -31,9 +31,10 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+from carrt.state import N_ACTIONS
+
 VIEW_SHAPE = (56, 56, 3)
 TILE_SIZE = 8  # minigrid's pixels per cell in that view: 7 x 7 cells
-N_ACTIONS = 7
 
 
 def padding_for(kernel: int, stride: int) -> int:

@@ -32,7 +32,8 @@ from typing import Any
 from minigrid.core.world_object import Door, Key
 
 from carrt.demos.base import Demonstration
-from carrt.sim import DROP, DX, DY, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator, State
+from carrt.sim import Simulator
+from carrt.state import DROP, DX, DY, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, State
 
 Cell = tuple[int, int]
 # breadth-first order: among paths of equal length, the one that goes straight first wins
@@ -179,7 +180,7 @@ def _tour(t: Tester, corners: list[Cell]) -> None:
 
 def _dual_hallway(t: Tester) -> dict[str, Any]:
     env = t.env
-    xy = env._xy  # (along, across) -> (x, y): the same script plays the sideways map
+    xy = env.xy  # (along, across) -> (x, y): the same script plays the sideways map
     cross, depth, length = env.cross, env.room_depth, env.length
     entry, exit_ = depth + 1, depth + env.hallway_length + 2
     last = length - 1

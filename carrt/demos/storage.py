@@ -42,6 +42,7 @@ import numpy as np
 from gymnasium import spaces
 
 from carrt.demos.base import Demonstration
+from carrt.sim import Simulator
 
 FORMAT = "carrt.demo/1"
 SOURCES = ("human", "scripted")
@@ -106,8 +107,6 @@ def shipped_names() -> list[str]:
 def _record_episode(demo: Demonstration) -> dict[str, Any]:
     """Play the demonstration through the real gymnasium env: what is stored is what minigrid
     gives, not what our Simulator computes (loading checks that the two agree)."""
-    import carrt.envs  # noqa: F401  (registers the paper's ids)
-
     env = gym.make(demo.env_id, **dict(demo.env_kwargs))
     try:
         obs, _ = env.reset(seed=demo.instance)
@@ -189,8 +188,6 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     """
     import minari
     from minari.data_collector import EpisodeBuffer
-
-    import carrt.envs  # noqa: F401  (registers the paper's ids)
 
     if demo.source not in SOURCES:
         raise ValueError(f"demo.source={demo.source!r} is not valid: valid sources are {SOURCES}")
@@ -408,8 +405,6 @@ def verify_replay(
 ) -> None:
     """Replay `demo` through the `Simulator` on its instance and compare every step with the
     stored observations; raises DemoMismatchError at the first step that differs."""
-    from carrt.sim import Simulator
-
     try:
         sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
     except gym.error.Error as e:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from minigrid.core.mission import MissionSpace
 from minigrid.minigrid_env import MiniGridEnv
 
-from carrt.envs.objects import BoundedGrid
+from carrt.objects import BoundedGrid
 
 # The planner's budget ends an exploration, never the environment: minigrid truncates at
 # max_steps, so it is set far beyond any budget.

@@ -6,7 +6,7 @@ from minigrid.core.constants import COLOR_NAMES
 from minigrid.core.world_object import Key
 
 from carrt.envs.base import ExplorationEnv, check_range
-from carrt.envs.objects import MultiLockDoor
+from carrt.objects import MultiLockDoor
 
 
 class CascadingLockDoorEnv(ExplorationEnv):
@@ -35,7 +35,7 @@ class CascadingLockDoorEnv(ExplorationEnv):
     minigrid's: a 7x7x3 first-person encoding (object, colour, state), the direction and the
     mission, under minigrid's own tables. A `MultiLockDoor` encodes as a door of its colour,
     locked while any of its locks is; which locks remain shows in its picture (one square per
-    lock, in its key's colour), and in carrt's full encoding (`carrt.envs.objects`).
+    lock, in its key's colour), and in carrt's full encoding (`carrt.objects`).
 
     ## Rewards
 

@@ -6,7 +6,7 @@ from minigrid.core.constants import COLOR_NAMES
 from minigrid.core.world_object import Door, Wall
 
 from carrt.envs.base import ExplorationEnv, check_range
-from carrt.envs.objects import HeavyBall
+from carrt.objects import HeavyBall
 
 
 class DualHallwayEnv(ExplorationEnv):
@@ -104,11 +104,13 @@ class DualHallwayEnv(ExplorationEnv):
         w, h = (self.length, width) if self.sideways else (width, self.length)
         super().__init__(width=w, height=h, **kwargs)
 
-    def _xy(self, along: int, across: int) -> tuple[int, int]:
+    def xy(self, along: int, across: int) -> tuple[int, int]:
+        """The cell `along` the hallway and `across` it: (x, y) on the upright map, (y, x) on
+        the sideways one."""
         return (along, across) if self.sideways else (across, along)
 
     def _put(self, along: int, across: int, obj) -> None:
-        self.put_obj(obj, *self._xy(along, across))
+        self.put_obj(obj, *self.xy(along, across))
 
     def _gen_grid(self, width: int, height: int) -> None:
         grid = self._new_grid(width, height)
@@ -120,10 +122,10 @@ class DualHallwayEnv(ExplorationEnv):
         mid = [cross // 2 - 1, cross // 2] if cross % 2 == 0 else [cross // 2]
         for along in range(length):
             for across in mid if entry <= along <= exit_ else ():
-                grid.set(*self._xy(along, across), Wall())
+                grid.set(*self.xy(along, across), Wall())
         for along in (entry, exit_):
             for across in range(cross):
-                grid.set(*self._xy(along, across), Wall())
+                grid.set(*self.xy(along, across), Wall())
 
         # hallway doors: a random column inside each hallway, at its entry and its exit
         halls = [(1, mid[0]), (mid[-1] + 1, cross - 1)]  # [low, high) across each hallway
@@ -139,7 +141,7 @@ class DualHallwayEnv(ExplorationEnv):
         for along in sorted(rows):
             self._put(along, self._rand_elem(mid), Door(self._rand_color()))
 
-        top, size = self._xy(1, 1), self._xy(depth, cross - 2)
+        top, size = self.xy(1, 1), self.xy(depth, cross - 2)
         self.place_agent(top=top, size=size, rand_dir=True)
 
         for _ in range(self.n_obstacles):

@@ -4,23 +4,31 @@ from carrt.planners.base import ExplorationResult, Planner, Problem
 from carrt.planners.ca_rrt import ca_rrt
 from carrt.planners.go_explore import GoExplore
 from carrt.planners.oracle import Oracle
-from carrt.planners.priors import ClonedPrior, FixedPrior, LaplaceSmoothing, NoSmoothing
-from carrt.planners.rrt import RRT, RootSeeder
-from carrt.planners.seeders import DemonstrationSeeder, RolloutSeeder
+from carrt.planners.priors import ClonedPrior, FixedPrior, LaplaceSmoothing, NoSmoothing, Prior
+from carrt.planners.rrt import RRT
+from carrt.planners.samplers import BoxSampler, Sampler
+from carrt.planners.seeders import DemonstrationSeeder, RolloutSeeder, RootSeeder, Seeder
+from carrt.planners.tree import NearestNeighbors, PositionIndex
 
 __all__ = [
     "RRT",
+    "BoxSampler",
     "ClonedPrior",
-    "LaplaceSmoothing",
-    "NoSmoothing",
-    "RolloutSeeder",
-    "ca_rrt",
     "DemonstrationSeeder",
     "ExplorationResult",
     "FixedPrior",
     "GoExplore",
+    "LaplaceSmoothing",
+    "NearestNeighbors",
+    "NoSmoothing",
     "Oracle",
     "Planner",
+    "PositionIndex",
+    "Prior",
     "Problem",
+    "RolloutSeeder",
     "RootSeeder",
+    "Sampler",
+    "Seeder",
+    "ca_rrt",
 ]

@@ -11,13 +11,17 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+import gymnasium as gym
 import numpy as np
 
+from carrt.reach import reachable_positions
 from carrt.sim import Simulator
+from carrt.state import Position, State
 
-Position = tuple[int, int]
 # called as progress(iterations_done, positions_found)
 Progress = Callable[[int, int], None]
+# an env at its start -> the positions reachable on it
+GroundTruth = Callable[[gym.Env], frozenset[Position]]
 
 
 @dataclass
@@ -30,11 +34,28 @@ class Problem:
     # The ground truth is used only to stop at saturation and to report it, never to steer.
     reachable: frozenset[Position] | None = None
     # the start state, taken when the problem is made
-    start: tuple | None = None
+    start: State | None = None
 
     def __post_init__(self) -> None:
         if self.start is None:
             self.start = self.sim.snapshot()
+
+    @classmethod
+    def make(
+        cls,
+        env_id: str,
+        instance: int,
+        *,
+        ground_truth: GroundTruth | None = reachable_positions,
+        **kwargs: Any,
+    ) -> Problem:
+        """The problem of the env `env_id` (any gymnasium id of a MiniGridEnv, made with
+        `kwargs`) on instance `instance` (minigrid's seed of the map), with its ground truth
+        (`ground_truth(env)`: by default the exact search of `carrt.reach`; None for none).
+        """
+        sim = Simulator.make(env_id, instance, **kwargs)
+        reachable = ground_truth(sim.env) if ground_truth is not None else None
+        return cls(sim=sim, env_id=env_id, instance=instance, reachable=reachable)
 
 
 @dataclass

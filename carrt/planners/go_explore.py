@@ -9,13 +9,12 @@ is compared on the same axis as the RRTs.
 
 from __future__ import annotations
 
-from bisect import bisect_right
-
 import numpy as np
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
 from carrt.planners.priors import FixedPrior
-from carrt.sim import N_ACTIONS
+from carrt.sim import Simulator
+from carrt.state import position
 
 
 class GoExplore:
@@ -36,9 +35,10 @@ class GoExplore:
         self.name = name
 
     @staticmethod
-    def _cell(sim) -> tuple:
+    def _cell(sim: Simulator) -> tuple:
+        x, y, _ = sim.agent
         carried = sim.env.carrying
-        return (sim._x, sim._y, None if carried is None else (carried.type, carried.color))
+        return (x, y, None if carried is None else (carried.type, carried.color))
 
     def explore(
         self,
@@ -54,10 +54,10 @@ class GoExplore:
         found = Discoveries(problem.reachable)
         root = problem.start
         sim.restore(root)
-        found.record((root[0], root[1]), 0)
+        found.record(position(root), 0)
         archive: dict[tuple, int] = {self._cell(sim): 0}
         cell_states, visits = [root], [0]
-        cum = self.prior._cum
+        draw = self.prior.draw  # the same weights at every cell
         iteration, episodes = 0, 0
         done = stop_at_saturation and found.saturated
         while not done and iteration < budget:
@@ -75,7 +75,7 @@ class GoExplore:
                     break
                 iteration += 1
                 if action is None or repeat >= self.repeat_prob:
-                    action = min(bisect_right(cum, u * cum[-1]), N_ACTIONS - 1)
+                    action = draw(None, None, iteration, u)
                 terminal = sim.step(action)
                 key = self._cell(sim)
                 if key not in archive:  # a new cell joins the archive

@@ -2,7 +2,7 @@
 
 Every node keeps a deep copy of the env, an expansion copies the node's env and calls
 minigrid's own `step` (building the observation it never reads), states are told apart by
-the grid's full encoding (`carrt.envs.objects.encode_grid_full`: minigrid's, with a
+the grid's full encoding (`carrt.objects.encode_grid_full`: minigrid's, with a
 MultiLockDoor's locks), and the nearest node is found by a scan over every node. It draws
 the same random numbers in the same order as `RRT` and breaks ties the same way, so both give
 the same discoveries: the benchmark compares like with like, and a test checks the fast loop
@@ -12,11 +12,10 @@ against this one.
 from __future__ import annotations
 
 import copy
-from bisect import bisect_right
 
 import numpy as np
 
-from carrt.envs.objects import encode_full, encode_grid_full
+from carrt.objects import encode_full, encode_grid_full
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
 from carrt.planners.priors import FixedPrior
 from carrt.planners.rrt import BLOCK
@@ -48,7 +47,7 @@ class NaiveRRT:
         seen = {_key(root)}
         found = Discoveries(problem.reachable)
         found.record(positions[0], 0)
-        cum = self.prior._cum
+        draw = self.prior.draw
         width, height = root.width, root.height
         iteration, steps = 0, 0
         done = stop_at_saturation and found.saturated
@@ -68,7 +67,7 @@ class NaiveRRT:
                         candidates.append(node)
                 node = candidates[int(u_node * len(candidates))]
                 env = copy.deepcopy(envs[node])
-                _, _, terminated, _, _ = env.step(bisect_right(cum, u_action * cum[-1]))
+                _, _, terminated, _, _ = env.step(draw(node, None, iteration, u_action))
                 steps += 1
                 key = _key(env)
                 if key in seen:

@@ -16,15 +16,16 @@ import numpy as np
 from minigrid.core.world_object import Door
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
-from carrt.sim import DX, DY, N_ACTIONS, TOGGLE, Simulator
+from carrt.sim import Simulator
+from carrt.state import DX, DY, N_ACTIONS, TOGGLE, position
 
 
 def _faces_open_door(sim: Simulator) -> bool:
-    x, y, d, _ = sim.snapshot()
+    x, y, d = sim.agent
     fx, fy = x + DX[d], y + DY[d]
     if not (0 <= fx < sim.width and 0 <= fy < sim.height):
         return False
-    cell = sim.env.grid.grid[fy * sim.width + fx]
+    cell = sim.cells[fy * sim.width + fx]
     return isinstance(cell, Door) and cell.is_open
 
 
@@ -56,7 +57,7 @@ class Oracle:
         # breadth-first search until every reachable position has had its first visit
         states, parents = [root], [-1]
         index = {root: 0}
-        first_visit = {(root[0], root[1]): 0}
+        first_visit = {position(root): 0}
         queue = deque([0])
         while queue and len(first_visit) < len(targets):
             node = queue.popleft()
@@ -75,7 +76,7 @@ class Oracle:
                 index[child] = len(states)
                 states.append(child)
                 parents.append(node)
-                first_visit.setdefault((child[0], child[1]), index[child])
+                first_visit.setdefault(position(child), index[child])
                 if not terminal:
                     queue.append(index[child])
             if len(states) > self.max_states:
@@ -96,13 +97,13 @@ class Oracle:
                 node = parents[node]
 
         found = Discoveries(problem.reachable)
-        found.record((root[0], root[1]), 0)
+        found.record(position(root), 0)
         expansions = sorted(union)  # breadth-first order: every parent before its children
         iteration = 0
         for node in expansions[:budget]:
             iteration += 1
             state = states[node]
-            if found.record((state[0], state[1]), iteration) and stop_at_saturation:
+            if found.record(position(state), iteration) and stop_at_saturation:
                 break
         if progress is not None:
             progress(iteration, len(found))

@@ -1,9 +1,10 @@
 """Action priors: the distribution an RRT expansion draws its action from.
 
-A prior's `draw(node, state, iteration, u)` turns one uniform number u in [0, 1) into one of
-minigrid's seven actions (left, right, forward, pickup, drop, toggle, done) by inverting the
-cumulative weights it has for that node: the first action whose cumulative weight exceeds
-u times the total. `cumulative` gives those weights, for inspection and tests.
+Every prior derives from `Prior`. Its `draw(node, state, iteration, u)` turns one uniform number
+u in [0, 1) into one of minigrid's actions (`carrt.state.ACTION_NAMES`) by inverting the
+cumulative weights it has for that node: the first action whose cumulative weight exceeds u
+times the total. A prior gives those weights as `cumulative(node, state, iteration)` and gets
+`draw` for free, or overrides `draw` where inverting without building the list is faster.
 """
 
 from __future__ import annotations
@@ -12,11 +13,12 @@ import time
 from bisect import bisect_right
 from collections.abc import Sequence
 from itertools import accumulate
+from typing import Any
 
-from carrt.sim import N_ACTIONS, State
+from carrt.planners.base import Problem
+from carrt.state import ACTION_NAMES, N_ACTIONS, State
 
-ACTION_NAMES = ("left", "right", "forward", "pickup", "drop", "toggle", "done")
-assert N_ACTIONS == len(ACTION_NAMES) == 7  # LaplaceSmoothing.draw is unrolled over them
+assert N_ACTIONS == 7  # LaplaceSmoothing.draw is unrolled over minigrid's seven actions
 
 
 def cumulative(weights: Sequence[float], name: str = "weights") -> list[float]:
@@ -32,21 +34,38 @@ def cumulative(weights: Sequence[float], name: str = "weights") -> list[float]:
     return list(accumulate(weights))
 
 
-def drawer(prior):
-    """The prior's `draw`; for a prior that only gives `cumulative(node, state, iteration)`,
-    a draw that inverts it."""
-    draw = getattr(prior, "draw", None)
-    if draw is not None:
-        return draw
+class Prior:
+    """The action distribution at a tree node.
 
-    def invert(node: int | None, state: State, iteration: int, u: float) -> int:
-        cum = prior.cumulative(node, state, iteration)
+    A subclass defines `cumulative`, or `draw`, or both; `start` and `stats` do nothing unless
+    a prior has per-run state or something to report. `node` is None where no tree node
+    stands for the state (a Go-Explore step); `state` is the node's state, with the simulator
+    restored to it.
+    """
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.draw is Prior.draw and cls.cumulative is Prior.cumulative:
+            raise TypeError(f"{cls.__name__} must define cumulative() or draw() (or both)")
+
+    def start(self, problem: Problem) -> None:
+        """Called once a run, before the tree is seeded (a seeder may draw from the prior)."""
+
+    def cumulative(self, node: int | None, state: State | None, iteration: int) -> list[float]:
+        """The cumulative weights of the actions at the node, one per action."""
+        raise NotImplementedError(f"{type(self).__name__} defines draw() only")
+
+    def draw(self, node: int | None, state: State | None, iteration: int, u: float) -> int:
+        """The action that u in [0, 1) draws: `cumulative` inverted at u."""
+        cum = self.cumulative(node, state, iteration)
         return bisect_right(cum, u * cum[-1])
 
-    return invert
+    def stats(self) -> dict[str, Any]:
+        """What the run's record gets from the prior (its extras), after the run."""
+        return {}
 
 
-class FixedPrior:
+class FixedPrior(Prior):
     """The same weights at every node: uniform (vanilla RRT) or hand-crafted (weighted RRT)."""
 
     def __init__(self, weights: Sequence[float]):
@@ -54,10 +73,13 @@ class FixedPrior:
         self._cum = cumulative(weights)
         self._total = self._cum[-1]
 
-    def cumulative(self, node: int, state: State, iteration: int) -> list[float]:
+    def cumulative(
+        self, node: int | None = None, state: State | None = None, iteration: int = 0
+    ) -> list[float]:
+        """The cumulative weights, the same at every node (the list is shared: read it only)."""
         return self._cum
 
-    def draw(self, node: int, state: State, iteration: int, u: float) -> int:
+    def draw(self, node: int | None, state: State | None, iteration: int, u: float) -> int:
         return bisect_right(self._cum, u * self._total)
 
     @classmethod
@@ -135,7 +157,7 @@ class NoSmoothing:
         return bisect_right(raw_cum, u * raw_cum[-1])
 
 
-class ClonedPrior:
+class ClonedPrior(Prior):
     """CA-RRT's prior: the cloned policy's probabilities for the view at the node, smoothed,
     with a switch to the hand weights once the smoothing reaches its cutoff.
 
@@ -152,7 +174,7 @@ class ClonedPrior:
         self.fallback = FixedPrior(fallback)
         self._switch = smoothing.switch_at()
 
-    def start(self, problem) -> None:
+    def start(self, problem: Problem) -> None:
         self._signature = problem.sim.fpv.signature  # = sim.view_signature, one call fewer
         self._node: dict[int, list[float]] = {}
         self._view: dict[bytes, list[float]] = {}
@@ -194,9 +216,9 @@ class ClonedPrior:
     def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
         """The smoothed cumulative probabilities at the node (the sim must be at `state`)."""
         if iteration >= self._switch:
-            return self.fallback._cum
+            return self.fallback.cumulative()
         smoothed = self.smoothing.smooth(self._raw_at(node, state), iteration)
-        return self.fallback._cum if smoothed is None else smoothed
+        return self.fallback.cumulative() if smoothed is None else smoothed
 
     def draw(self, node: int | None, state: State, iteration: int, u: float) -> int:
         if iteration < self._switch:

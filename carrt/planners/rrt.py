@@ -1,13 +1,14 @@
 """The RRT exploration loop shared by RRT, weighted RRT, HS-RRT and CA-RRT.
 
 Zhan et al.'s goal-free RRT as the paper runs it (Sec. III, Algorithm 1's `RRT(env, visited)`):
-no goal, only expansion. What varies between planners is handed in as objects: the `seeder`
-puts the first states into the tree (nothing more than the start state, a demonstration's
-states for HS-RRT, the cloned policy's rollouts for CA-RRT), and the `prior` gives the action
-distribution at the expanded node.
+no goal, only expansion. As in OMPL's `RRT::solve`, what varies is handed in as objects and the
+loop only calls them: the `seeder` puts the first states into the tree (the start state alone,
+a demonstration's states for HS-RRT, the cloned policy's rollouts for CA-RRT), the `sampler`
+draws the random point, the `nearest` index finds the tree's node nearest to it, and the
+`prior` gives the action distribution at that node.
 
-One iteration = one expansion = one `step` from a restored node (ARCHITECTURE.md). Seeding
-steps are not iterations but are counted in `env_steps`.
+One iteration = one expansion = one `step` from a restored node. Seeding steps are not
+iterations but are counted in `env_steps`.
 """
 
 from __future__ import annotations
@@ -15,32 +16,49 @@ from __future__ import annotations
 import numpy as np
 
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
-from carrt.planners.priors import FixedPrior, drawer
-from carrt.planners.tree import Tree
+from carrt.planners.priors import FixedPrior, Prior
+from carrt.planners.samplers import BoxSampler, Sampler
+from carrt.planners.seeders import RootSeeder, Seeder
+from carrt.planners.tree import NearestNeighbors, PositionIndex, Tree
+from carrt.state import position
 
 # random numbers are drawn in blocks: one numpy call per block, not four per iteration
 BLOCK = 4096
 
 
-class RootSeeder:
-    """The tree starts from the start state alone."""
-
-    def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
-        return {}
+def _check(name: str, value: object, kind: type) -> object:
+    if not isinstance(value, kind):
+        raise TypeError(
+            f"{name}={value!r} is not valid: it must be a {kind.__module__}.{kind.__name__}"
+        )
+    return value
 
 
 class RRT:
     """Goal-free RRT over a simulator's states.
 
-    Each iteration: sample a point q uniformly in the map's bounding box, take the tree node
-    whose position is nearest to q (nodes on the same position equally likely), restore it,
+    Each iteration: sample a point q in the map, take the tree node nearest to q, restore it,
     draw one action from the prior at that node, step, and add the result as a child if it is
-    a state not in the tree yet.
+    a state not in the tree yet. The defaults are vanilla RRT's: a uniform prior, the start
+    state alone, points uniform over the map's bounding box, and nodes near q by position (all
+    the nodes on the nearest position equally likely).
     """
 
-    def __init__(self, prior=None, seeder=None, name: str = "rrt"):
-        self.prior = prior if prior is not None else FixedPrior.uniform()
-        self.seeder = seeder if seeder is not None else RootSeeder()
+    def __init__(
+        self,
+        prior: Prior | None = None,
+        seeder: Seeder | None = None,
+        name: str = "rrt",
+        *,
+        sampler: Sampler | None = None,
+        nearest: NearestNeighbors | None = None,
+    ):
+        self.prior = _check("prior", FixedPrior.uniform() if prior is None else prior, Prior)
+        self.seeder = _check("seeder", RootSeeder() if seeder is None else seeder, Seeder)
+        self.sampler = _check("sampler", BoxSampler() if sampler is None else sampler, Sampler)
+        self.nearest = _check(
+            "nearest", PositionIndex() if nearest is None else nearest, NearestNeighbors
+        )
         self.name = name
 
     def explore(
@@ -54,41 +72,46 @@ class RRT:
         budget = check_budget(budget)
         sim = problem.sim
         steps_before = sim.steps
-        tree, found = Tree(), Discoveries(problem.reachable)
+        prior, sampler = self.prior, self.sampler
+        self.nearest.clear()
+        tree, found = Tree(self.nearest), Discoveries(problem.reachable)
+
+        # visited <- {initial_config}
         root = problem.start
         sim.restore(root)
         tree.add(root, parent=-1)
-        found.record((root[0], root[1]), 0)
-        prior = self.prior
-        if hasattr(prior, "start"):
-            prior.start(problem)  # before seeding: a seeder may draw from the prior
-        extras = dict(self.seeder.seed(tree, problem, rng, found) or {})
+        found.record(position(root), 0)
+        prior.start(problem)  # before seeding: a seeder may draw from the prior
+        sampler.start(problem)
+        # seed the tree: a demonstration's states, or the cloned policy's rollouts
+        extras = self.seeder.seed(tree, problem, rng, found)
         positions_seeded = len(found)
-        width, height = sim.width, sim.height
-        index, states = tree.index, tree.states
-        restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, drawer(prior)
 
+        # RRT(env, visited)
+        nearest, states = self.nearest.nearest, tree.states
+        restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, prior.draw
         iteration = 0
         done = stop_at_saturation and found.saturated
         while not done and iteration < budget:
-            block = rng.random((min(BLOCK, budget - iteration), 4)).tolist()
-            for qx, qy, u_node, u_action in block:
+            # a block of iterations' uniform numbers: two for the point, one to pick the node
+            # among those nearest to it, one for the action
+            u = rng.random((min(BLOCK, budget - iteration), 4))
+            points = sampler.sample(u[:, :2]).tolist()
+            for (qx, qy), (u_node, u_action) in zip(points, u[:, 2:].tolist(), strict=True):
                 iteration += 1
-                node = index.nearest(qx * width, qy * height, u_node)  # nearest node to q
+                node = nearest(qx, qy, u_node)  # find the nearest node to the random point
                 state = states[node]
-                restore(state)  # restore it
-                action = draw(node, state, iteration, u_action)  # from the prior at that node
-                terminal = step(action)  # one action, one step
+                restore(state)  # return to its state
+                action = draw(node, state, iteration, u_action)  # sample the prior there
+                terminal = step(action)  # expand: one action, one step
                 child = snapshot()
                 if tree.add(child, node, expandable=not terminal) is not None:  # a new state
-                    if found.record((child[0], child[1]), iteration) and stop_at_saturation:
-                        done = True
+                    if found.record(position(child), iteration) and stop_at_saturation:
+                        done = True  # every reachable position found
                         break
             if progress is not None:
                 progress(iteration, len(found))
 
-        if hasattr(prior, "stats"):
-            extras.update(prior.stats())
         return ExplorationResult(
             discoveries=found.rows,
             iterations=iteration,
@@ -96,5 +119,5 @@ class RRT:
             positions_seeded=positions_seeded,
             saturated_at=found.saturated_at,
             tree_size=len(tree),
-            extras=extras,
+            extras={**extras, **prior.stats()},
         )

@@ -1,26 +1,50 @@
-"""Seeders put the first states into an RRT tree before the loop starts."""
+"""Seeders put the first states into an RRT tree before the loop starts (Algorithm 1, lines
+2-8: `visited` before `RRT(env, visited)`)."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
 from carrt.demos.base import Demonstration
 from carrt.planners.base import Discoveries, Problem
-from carrt.planners.priors import drawer
+from carrt.planners.priors import Prior
 from carrt.planners.tree import Tree
+from carrt.sim import Simulator
+from carrt.state import position
 
 
-def seed_step(tree: Tree, sim, found: Discoveries, parent: int, action: int) -> tuple[int, bool]:
+class Seeder:
+    """What the tree holds before the first iteration, besides the start state.
+
+    A seeder adds states with `seed_step` and returns what the run's record gets from it (its
+    extras); the base adds nothing.
+    """
+
+    def seed(
+        self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries
+    ) -> dict[str, Any]:
+        return {}
+
+
+class RootSeeder(Seeder):
+    """The tree starts from the start state alone (vanilla and weighted RRT)."""
+
+
+def seed_step(
+    tree: Tree, sim: Simulator, found: Discoveries, parent: int, action: int
+) -> tuple[int, bool]:
     """One seeding step: act, let the state join the tree under `parent` (once), record its
     position at iteration 0. Returns the node to continue from and whether the game ended."""
     terminal = sim.step(int(action))
     state = sim.snapshot()
     node = tree.add(state, parent, expandable=not terminal)
-    found.record((state[0], state[1]), 0)
+    found.record(position(state), 0)
     return (tree.node_of[state] if node is None else node), terminal
 
 
-class DemonstrationSeeder:
+class DemonstrationSeeder(Seeder):
     """HS-RRT (Chang et al. 2019): every state of a demonstration joins the tree.
 
     The demonstration is replayed on its own instance. Replayed anywhere else its states would
@@ -30,7 +54,9 @@ class DemonstrationSeeder:
     def __init__(self, demo: Demonstration):
         self.demo = demo
 
-    def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
+    def seed(
+        self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries
+    ) -> dict[str, Any]:
         demo = self.demo
         if (problem.env_id, problem.instance) != (demo.env_id, demo.instance):
             raise ValueError(
@@ -50,19 +76,21 @@ class DemonstrationSeeder:
         return {"demo_steps": replayed}
 
 
-class RolloutSeeder:
+class RolloutSeeder(Seeder):
     """CA-RRT's seeding (the paper's Algorithm 1, lines 3-8): K rollouts of N steps of the cloned
     policy from the start state, actions drawn from its smoothed probabilities (at iteration 0);
     every visited state joins the tree. Rollout steps are counted in env_steps, not iterations.
     """
 
-    def __init__(self, prior, rollouts: int, steps: int):
+    def __init__(self, prior: Prior, rollouts: int, steps: int):
         if rollouts < 0 or steps < 0:
             raise ValueError(f"rollouts={rollouts} and steps={steps} must be non-negative")
         self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
 
-    def seed(self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries):
-        sim, draw = problem.sim, drawer(self.prior)
+    def seed(
+        self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries
+    ) -> dict[str, Any]:
+        sim, draw = problem.sim, self.prior.draw
         root = tree.states[0]
         for _ in range(self.rollouts):
             sim.restore(root)

@@ -1,20 +1,42 @@
 """The search tree and its nearest-neighbour index.
 
-A tree holds thousands of states but at most a few hundred distinct positions, so the index
-holds positions, each with the list of nodes that stand on it: a nearest query is one
-matrix-vector product over the positions, then a uniform pick among that position's nodes.
+The index is handed to the RRT as an object (OMPL's `NearestNeighbors`): any `NearestNeighbors`
+works; the paper's is `PositionIndex`. A tree holds thousands of states but at most a few
+hundred distinct positions, so that index holds positions, each with the list of nodes that
+stand on it: a nearest query is one matrix-vector product over the positions, then a uniform
+pick among that position's nodes.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
-from carrt.sim import State
-
-Position = tuple[int, int]
+from carrt.state import Position, State, position
 
 
-class PositionIndex:
+class NearestNeighbors(ABC):
+    """The tree's expandable nodes, for nearest queries: what the RRT asks "which node is
+    nearest to the random point q". Cleared at the start of every run."""
+
+    @abstractmethod
+    def clear(self) -> None:
+        """Forget every node."""
+
+    @abstractmethod
+    def add(self, position: Position, node: int) -> None:
+        """Index `node`, which stands on `position`."""
+
+    @abstractmethod
+    def nearest(self, qx: float, qy: float, u: float) -> int:
+        """The node nearest to the point (qx, qy); u in [0, 1) breaks ties among nodes."""
+
+    @abstractmethod
+    def __len__(self) -> int: ...
+
+
+class PositionIndex(NearestNeighbors):
     """Nearest position to a query point, among the positions of expandable nodes.
 
     Cell (x, y) stands at its centre (x + 0.5, y + 0.5), so queries drawn uniformly from the
@@ -24,6 +46,9 @@ class PositionIndex:
     """
 
     def __init__(self) -> None:
+        self.clear()
+
+    def clear(self) -> None:
         self.positions: list[Position] = []
         self.nodes: list[list[int]] = []
         self._slot: dict[Position, int] = {}
@@ -61,11 +86,11 @@ class PositionIndex:
 class Tree:
     """States as nodes, each with its parent; a state joins once."""
 
-    def __init__(self) -> None:
+    def __init__(self, index: NearestNeighbors | None = None) -> None:
         self.states: list[State] = []
         self.parents: list[int] = []
         self.node_of: dict[State, int] = {}
-        self.index = PositionIndex()
+        self.index = index if index is not None else PositionIndex()
 
     def add(self, state: State, parent: int, expandable: bool = True) -> int | None:
         """Add `state` as a child of `parent` (-1 for a root); None if it is in the tree already.
@@ -80,7 +105,7 @@ class Tree:
         self.states.append(state)
         self.parents.append(parent)
         if expandable:
-            self.index.add((state[0], state[1]), node)
+            self.index.add(position(state), node)
         return node
 
     def __len__(self) -> int:
