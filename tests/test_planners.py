@@ -3,14 +3,29 @@ budgets, seeding, the oracle's reference line, priors and the tree's nearest-nei
 
 from __future__ import annotations
 
+import ast
 import re
+import subprocess
+import sys
+from pathlib import Path
 
+import gymnasium
 import numpy as np
 import pytest
 
 from carrt.demos import Demonstration
-from carrt.envs import PAPER_ENVS
-from carrt.planners import RRT, DemonstrationSeeder, FixedPrior, GoExplore, Oracle, Prior, Problem
+from carrt.envs import PAPER_ENVS, ExplorationEnv
+from carrt.planners import (
+    RRT,
+    BoxSampler,
+    DemonstrationSeeder,
+    FixedPrior,
+    GoExplore,
+    Oracle,
+    Prior,
+    Problem,
+    Sampler,
+)
 from carrt.planners.tree import PositionIndex, Tree
 from carrt.run import planner_rng
 from carrt.sim import Simulator
@@ -499,3 +514,76 @@ def test_rrt_never_expands_a_terminal_state():
     assert len(restored) == 1 + 5000  # the start state, then one restore per expansion
     assert goals and goals <= {(x, y) for _, x, y in result.discoveries}
     assert not goals & set(restored)
+
+
+# -- the contracts --------------------------------------------------------------------------------
+
+
+def test_a_prior_defines_cumulative_or_draw():
+    with pytest.raises(TypeError, match="Nothing must define cumulative"):
+
+        class Nothing(Prior):
+            pass
+
+
+def test_the_rrt_takes_only_its_contracts_objects():
+    for part in ("prior", "seeder", "sampler", "nearest"):
+        with pytest.raises(TypeError, match=f"{part}=.* must be a carrt.planners"):
+            RRT(**{part: object()})
+
+
+def test_the_default_sampler_and_index_are_the_papers():
+    """Handing in the defaults explicitly changes nothing; a sampler handed in is the one used."""
+    default = RRT(prior=FixedPrior(WEIGHTS)).explore(Problem.make(DUAL, 1), planner_rng(3), 2000)
+    explicit = RRT(
+        prior=FixedPrior(WEIGHTS), sampler=BoxSampler(), nearest=PositionIndex()
+    ).explore(Problem.make(DUAL, 1), planner_rng(3), 2000)
+    assert explicit.discoveries == default.discoveries and explicit.tree_size == default.tree_size
+
+    class Corner(Sampler):  # every point at the map's origin: the tree grows from its corner node
+        def sample(self, u):
+            return np.zeros_like(u)
+
+    cornered = RRT(prior=FixedPrior(WEIGHTS), sampler=Corner()).explore(
+        Problem.make(DUAL, 1), planner_rng(3), 2000
+    )
+    assert cornered.discoveries != default.discoveries
+
+
+def test_problem_make_passes_the_env_kwargs_and_the_ground_truth():
+    problem = Problem.make(DUAL, 2, ground_truth=None, agent_view_size=5)
+    assert problem.sim.env.agent_view_size == 5 and problem.reachable is None
+    assert problem.start == problem.sim.snapshot() and problem.instance == 2
+    calls = []
+    problem = Problem.make(DUAL, 2, ground_truth=lambda env: calls.append(env) or frozenset())
+    assert calls == [problem.sim.env] and problem.reachable == frozenset()
+
+
+def test_the_layers_below_the_maps_never_import_them():
+    """carrt.sim, carrt.reach and the planners work on any MiniGridEnv: importing them imports no
+    map, and the paper's ids resolve all the same (carrt registers them)."""
+    code = (
+        "import sys\n"
+        "import carrt.planners, carrt.reach, carrt.sim\n"
+        "print(sorted(m for m in sys.modules if m.startswith('carrt.envs')))\n"
+        "problem = carrt.planners.Problem.make('CARRT/DualHallway-v0', 0)\n"
+        "print(len(problem.reachable))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split("\n")[:2] == ["[]", "213"]
+
+
+def test_the_readmes_extending_example_runs():
+    """README's "Extending" adds a game and a planner against the contracts: it runs as shown."""
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme[readme.index("## Extending") : readme.index("### carrt beside minigrid")]
+    tree = ast.parse(section.split("```python\n")[1].split("```")[0])
+    tree.body[-1] = ast.Assign([ast.Name("result", ast.Store())], tree.body[-1].value, lineno=0)
+    names = {"ExplorationEnv": ExplorationEnv, "Prior": Prior, "RRT": RRT, "Problem": Problem}
+    names.update(gymnasium=gymnasium, np=np)
+    try:
+        exec(compile(ast.fix_missing_locations(tree), "README.md", "exec"), names)
+    finally:
+        gymnasium.registry.pop("Room-v0", None)
+    assert names["result"].positions_found == 25 and names["result"].saturated_at is not None

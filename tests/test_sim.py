@@ -18,7 +18,19 @@ from minigrid.minigrid_env import MiniGridEnv
 
 from carrt.envs import PAPER_ENVS, DualHallwayEnv, MultiLockDoor
 from carrt.sim import Simulator
-from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, position
+from carrt.state import (
+    DONE,
+    DROP,
+    FORWARD,
+    LEFT,
+    LOC_CARRIED,
+    LOC_GRID,
+    PICKUP,
+    RIGHT,
+    TOGGLE,
+    location,
+    position,
+)
 
 STOCK_IDS = [
     "MiniGrid-DoorKey-16x16-v0",
@@ -429,3 +441,30 @@ def test_simulator_reset_rescans():
     fresh.reset(seed=5)
     assert state == sim.snapshot() == Simulator(fresh).snapshot()
     assert full_state(env) == full_state(fresh)
+
+
+@pytest.mark.parametrize(
+    "env_id", ["MiniGrid-ObstructedMaze-1Dlhb-v0", "CARRT/CascadingLockDoor-v0"]
+)
+def test_read_only_views_follow_the_state(env_id):
+    """`agent`, `codes`, `cells`, `objects` and `slot` are what the state says, after any step or
+    restore: each object's code holds where it lies (carrt.state's layout)."""
+    sim = Simulator.make(env_id, 0)
+    rng = random.Random(0)
+    states = [sim.snapshot()]
+    for _ in range(300):
+        sim.restore(rng.choice(states))
+        sim.step(rng.choice(ALL_ACTIONS))
+        states.append(sim.snapshot())
+        x, y, d, codes = states[-1]
+        assert sim.agent == (x, y, d) and sim.codes == codes
+        assert len(sim.objects) == len(codes) == sim.mutable_objects
+        for slot, (obj, code) in enumerate(zip(sim.objects, codes, strict=True)):
+            assert sim.slot(obj) == slot
+            where = location(code)
+            if where >= LOC_GRID:
+                assert sim.cells[where - LOC_GRID] is obj
+            elif where == LOC_CARRIED:
+                assert sim.env.carrying is obj
+        static = [c for c in sim.cells if c is not None and c not in sim.objects]
+        assert static and all(sim.slot(c) is None for c in static)
