@@ -96,10 +96,10 @@ class RRT:
             # a block of iterations' uniform numbers: two for the point, one to pick the node
             # among those nearest to it, one for the action
             u = rng.random((min(BLOCK, budget - iteration), 4))
-            points = sampler.sample(u[:, :2]).tolist()
+            points = sampler.sample(u[:, :2]).tolist()  # sample the random points q
             for (qx, qy), (u_node, u_action) in zip(points, u[:, 2:].tolist(), strict=True):
                 iteration += 1
-                node = nearest(qx, qy, u_node)  # find the nearest node to the random point
+                node = nearest(qx, qy, u_node)  # find the tree's nearest node to q
                 state = states[node]
                 restore(state)  # return to its state
                 action = draw(node, state, iteration, u_action)  # sample the prior there
