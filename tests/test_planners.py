@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from carrt.demos import Demonstration
-from carrt.envs import PAPER_ENVS, ExplorationEnv
+from carrt.envs import PAPER_ENVS
 from carrt.planners import (
     RRT,
     BoxSampler,
@@ -580,8 +580,7 @@ def test_the_readmes_extending_example_runs():
     section = readme[readme.index("## Extending") : readme.index("### carrt beside minigrid")]
     tree = ast.parse(section.split("```python\n")[1].split("```")[0])
     tree.body[-1] = ast.Assign([ast.Name("result", ast.Store())], tree.body[-1].value, lineno=0)
-    names = {"ExplorationEnv": ExplorationEnv, "Prior": Prior, "RRT": RRT, "Problem": Problem}
-    names.update(gymnasium=gymnasium, np=np)
+    names = {"Prior": Prior, "RRT": RRT, "Problem": Problem, "gymnasium": gymnasium, "np": np}
     try:
         exec(compile(ast.fix_missing_locations(tree), "README.md", "exec"), names)
     finally:
