@@ -1,5 +1,8 @@
 """World objects the paper adds to minigrid: `MultiLockDoor` and `HeavyBall`, and `BoundedGrid`.
 
+Below the Simulator, beside `carrt.state`: the simulator, the first-person view and the ground
+truth read objects through this module, the maps of `carrt.envs` build with it.
+
 carrt never changes minigrid's tables (`OBJECT_TO_IDX`, `STATE_TO_IDX`, ...) nor its classes, so
 a process that imports carrt observes stock envs exactly as minigrid does. The two objects
 subclass minigrid's `Door` and `Ball` and keep their contracts (encode/decode/render/toggle):
