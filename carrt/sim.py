@@ -23,7 +23,9 @@ ends the game as in minigrid, and `step` reports it, so that planners do not exp
 
 from __future__ import annotations
 
+import traceback
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -91,6 +93,14 @@ def unwrap_minigrid(env: gym.Env) -> MiniGridEnv:
     return base
 
 
+def _why(error: Exception) -> str:
+    """An error's message; for a bare assertion, the assertion that failed and where."""
+    if str(error):
+        return str(error)
+    frame = traceback.extract_tb(error.__traceback__)[-1]
+    return f"`{frame.line}` failed ({Path(frame.filename).name}, line {frame.lineno})"
+
+
 class Simulator:
     """Snapshot, restore and step a `MiniGridEnv` without building observations.
 
@@ -108,10 +118,26 @@ class Simulator:
 
     @classmethod
     def make(cls, env_id: str, seed: int, **kwargs: Any) -> Simulator:
-        """Build the env `env_id` (any gymnasium id of a MiniGridEnv) on instance `seed`."""
-        env = gym.make(env_id, **kwargs)
-        env.reset(seed=seed)
-        return cls(env)
+        """Build the env `env_id` (any gymnasium id of a MiniGridEnv) on instance `seed`.
+
+        Bad input (an id gymnasium does not know, an env that is not a MiniGridEnv, arguments
+        the env refuses) is a ValueError that names it, so that a runner can report it in one
+        line (its message says it all: it is raised from None)."""
+        made = f"{env_id!r} with kwargs {kwargs}" if kwargs else repr(env_id)
+        try:
+            env = gym.make(env_id, **kwargs)
+            env.reset(seed=seed)
+        except gym.error.Error as e:  # an unknown id, namespace or version
+            raise ValueError(
+                f"env id {env_id!r} is not valid: {e} (the paper's ids are carrt.PAPER_ENVS; "
+                "every registered one: gymnasium.pprint_registry())"
+            ) from None
+        except (TypeError, ValueError, AssertionError) as e:  # minigrid asserts its arguments
+            raise ValueError(f"cannot build env {made}: {_why(e)}") from None
+        try:
+            return cls(env)
+        except TypeError as e:
+            raise ValueError(f"env {made} is not valid: {e}") from None
 
     def reset(self, seed: int | None = None) -> State:
         self.env.reset(seed=seed)

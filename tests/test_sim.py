@@ -468,3 +468,20 @@ def test_read_only_views_follow_the_state(env_id):
                 assert sim.env.carrying is obj
         static = [c for c in sim.cells if c is not None and c not in sim.objects]
         assert static and all(sim.slot(c) is None for c in static)
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs, named",
+    [
+        ("MiniGrid-Nope-v0", {}, "env id 'MiniGrid-Nope-v0' is not valid"),
+        ("CartPole-v1", {}, "needs a minigrid MiniGridEnv, got CartPoleEnv"),
+        ("MiniGrid-Empty-5x5-v0", {"size": 2}, "{'size': 2}: `assert width >= 3` failed"),
+        ("CARRT/DualHallway-v0", {"n_distractors": -1}, "n_distractors=-1 is out of range"),
+    ],
+    ids=["unknown-id", "not-minigrid", "minigrid-assertion", "out-of-range"],
+)
+def test_make_names_bad_input(env_id, kwargs, named):
+    """Bad input from the env layer is one ValueError naming it (the runner prints it in a line)."""
+    with pytest.raises(ValueError) as info:
+        Simulator.make(env_id, 0, **kwargs)
+    assert named in str(info.value) and info.value.__suppress_context__

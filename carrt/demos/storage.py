@@ -407,7 +407,7 @@ def verify_replay(
     stored observations; raises DemoMismatchError at the first step that differs."""
     try:
         sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
-    except gym.error.Error as e:
+    except ValueError as e:
         raise DemoMismatchError(f"cannot build the env of demonstration {where}: {e}") from e
     env = sim.env
 
