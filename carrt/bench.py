@@ -22,7 +22,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 
-import carrt.envs  # noqa: F401  (registers the ids)
+from carrt.planners import Problem
 from carrt.sim import Simulator
 
 
@@ -39,15 +39,6 @@ def interleaved(contenders: dict[str, tuple[Callable[[int], None], int]], rounds
         for name, (fn, n) in contenders.items():
             samples[name].append(_time_per_call(fn, n))
     return {name: statistics.median(s) for name, s in samples.items()}
-
-
-def make_problem(env_id: str, instance: int):
-    """A fresh Simulator on the instance, with its exact reachable positions."""
-    from carrt.planners import Problem
-    from carrt.reach import reachable_positions
-
-    sim = Simulator.make(env_id, instance)
-    return Problem(sim, env_id, instance, reachable_positions(sim.env))
 
 
 def _tree_states(sim: Simulator, n: int, rng: np.random.Generator) -> list:
@@ -131,11 +122,7 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     """Iterations per second of each planner at the full budget (no stop at saturation), and the
     fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
     instance and random stream, so that both do exactly the same expansions; one core."""
-    from carrt.planners import Problem
     from carrt.planners.naive import NaiveRRT
-
-    def problem(seed: int) -> Problem:
-        return make_problem(env_id, seed)
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
         start = time.perf_counter()
@@ -148,7 +135,7 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     weighted = planners["weighted_rrt"]
     naive = NaiveRRT(weighted.prior.weights)
     seeds = (0, 1, 2)
-    probs = {s: problem(s) for s in seeds}
+    probs = {s: Problem.make(env_id, s) for s in seeds}
 
     # like for like: same expansions, so the ratio is the cost of an expansion
     like_iters = 3000
@@ -215,7 +202,7 @@ def bench_ca_rrt(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> N
     from carrt.bc import policy as policy_module
 
     def timed(planner, instance: int, rng_seed: int):
-        prob = make_problem(env_id, instance)
+        prob = Problem.make(env_id, instance)
         gc.freeze()  # as carrt.run does before a run
         start = time.perf_counter()
         result = planner.explore(prob, np.random.default_rng(rng_seed), budget, False)
@@ -286,7 +273,7 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     threadpool_limits(1, user_api="blas")
     net = PaperCNN().eval()
     engine = compile_network(net)
-    problem = make_problem(env_id, 0)
+    problem = Problem.make(env_id, 0)
     sim = problem.sim
     weighted = hydra.utils.instantiate(compose(["planner=weighted_rrt"]).planner, _convert_="all")
     states = _tree_states(sim, 400, np.random.default_rng(0))

@@ -23,8 +23,6 @@ from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 
 from carrt.planners import Problem, ca_rrt
-from carrt.reach import reachable_positions
-from carrt.sim import Simulator
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 ENVS = ("CARRT/DualHallway-v0", "CARRT/SidewaysDualHallway-v0")
@@ -41,8 +39,7 @@ def problems(envs: Sequence[str], instances: int) -> dict[tuple[str, int], Probl
     out = {}
     for env_id in envs:
         for s in range(instances):
-            sim = Simulator.make(env_id, s)
-            out[env_id, s] = Problem(sim, env_id, s, reachable_positions(sim.env))
+            out[env_id, s] = Problem.make(env_id, s)
     return out
 
 

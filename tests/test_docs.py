@@ -17,7 +17,7 @@ CITED = re.compile(
 # files that say `ARCHITECTURE.md` alone; docs/ARCHITECTURE.md is the one there is
 BARE = re.compile(r"(?<![/\w])ARCHITECTURE\.md")
 # Pending the core-contracts change of issue #15, which rewrites these two files
-PENDING = {"carrt/envs/__init__.py", "carrt/planners/rrt.py"}
+PENDING: set[str] = set()
 
 
 def test_every_cited_file_exists():
@@ -31,3 +31,11 @@ def test_every_cited_file_exists():
         if BARE.search(text) and name not in PENDING:
             missing.append(f"{name} cites ARCHITECTURE.md: docs/ARCHITECTURE.md is meant")
     assert not missing, "\n".join(missing)
+
+
+def test_the_readmes_python_api_runs_as_shown(capsys):
+    text = (ROOT / "README.md").read_text()
+    block = text.split("The Python API underneath:", 1)[1].split("```python\n", 1)[1]
+    exec(compile(block.split("```", 1)[0], "README.md", "exec"), {})
+    saturated, found, steps = capsys.readouterr().out.split()
+    assert int(found) <= 213 and int(steps) >= 20000

@@ -16,7 +16,7 @@ from hydra.errors import ConfigCompositionException
 
 from carrt import records
 from carrt.planners import RRT, FixedPrior, Problem
-from carrt.reach import instance_key, reachable_positions
+from carrt.reach import instance_key
 from carrt.run import build_problem, config_hash, planner_rng, run
 from carrt.sim import Simulator
 
@@ -145,12 +145,7 @@ def test_instance_override_changes_the_map_not_the_planner_stream(tmp_path):
 
     # the planner's stream is seed 0's: the same run as the API's on instance 1000 with
     # planner_rng(0), not the one with seed 1000
-    problem = Problem(
-        sim=sim,
-        env_id="CARRT/DualHallway-v0",
-        instance=1000,
-        reachable=reachable_positions(sim.env),
-    )
+    problem = Problem.make("CARRT/DualHallway-v0", 1000)
     expected = RRT(prior=FixedPrior(WEIGHTS)).explore(problem, planner_rng(0), 300)
     assert [tuple(r) for r in frame.itertuples(index=False)] == expected.discoveries
     other = run(make_cfg("seed=1000"), tmp_path / "s1000")
@@ -300,16 +295,16 @@ def test_stock_minigrid_env_from_the_command_line(tmp_path):
 @pytest.mark.parametrize(
     "overrides, named",
     [
-        (["env.id=MiniGrid-Nope-v0"], ["env.id='MiniGrid-Nope-v0'", "CARRT/DualHallway-v0"]),
+        (["env.id=MiniGrid-Nope-v0"], ["'MiniGrid-Nope-v0'", "CARRT/DualHallway-v0"]),
         (["env.id=MiniGrid-DoorKey-8x8"], ["did you mean MiniGrid-DoorKey-8x8-v0"]),
-        (["env.id=CartPole-v1"], ["env.id='CartPole-v1'", "not a minigrid game"]),
+        (["env.id=CartPole-v1"], ["'CartPole-v1'", "MiniGridEnv"]),
         (
             ["env.id=MiniGrid-Empty-5x5-v0", "+env.kwargs.size=2"],
-            ["env.kwargs={'size': 2}", "cannot be built"],
+            ["'MiniGrid-Empty-5x5-v0' with kwargs {'size': 2}", "failed"],
         ),
         (
             ["env.id=MiniGrid-Empty-5x5-v0", "+env.kwargs.nope=2"],
-            ["env.kwargs={'nope': 2}", "unexpected keyword argument 'nope'"],
+            ["kwargs {'nope': 2}", "unexpected keyword argument 'nope'"],
         ),
     ],
 )

@@ -16,9 +16,21 @@ from hypothesis import strategies as st
 from minigrid.core.world_object import Ball, Box, Door, Goal, Key, Lava
 from minigrid.minigrid_env import MiniGridEnv
 
-import carrt.envs  # noqa: F401  (registers the paper's ids)
-from carrt.envs import PAPER_ENVS, MultiLockDoor
-from carrt.sim import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE, Simulator
+from carrt.envs import PAPER_ENVS, DualHallwayEnv, MultiLockDoor
+from carrt.sim import Simulator
+from carrt.state import (
+    DONE,
+    DROP,
+    FORWARD,
+    LEFT,
+    LOC_CARRIED,
+    LOC_GRID,
+    PICKUP,
+    RIGHT,
+    TOGGLE,
+    location,
+    position,
+)
 
 STOCK_IDS = [
     "MiniGrid-DoorKey-16x16-v0",
@@ -138,7 +150,7 @@ def test_snapshot_restore_roundtrip(env_id, actions, seed, shuffle):
         assert is_plain_state(snap)
         hash(snap)
         x, y, d, objs = snap
-        assert (x, y) == Simulator.position(snap) and d in range(4)
+        assert (x, y) == position(snap) and d in range(4)
 
     # restore in random order: the env shows exactly the recorded state
     order = list(range(len(records)))
@@ -387,7 +399,7 @@ def test_simulator_needs_a_reset_minigrid_env():
     with pytest.raises(ValueError, match="reset"):
         Simulator(gym.make("MiniGrid-DoorKey-5x5-v0"))
     with pytest.raises(ValueError, match="reset"):
-        Simulator(carrt.envs.DualHallwayEnv())
+        Simulator(DualHallwayEnv())
     with pytest.raises(TypeError, match="MiniGridEnv"):
         Simulator(gym.make("CartPole-v1"))
 
@@ -429,3 +441,47 @@ def test_simulator_reset_rescans():
     fresh.reset(seed=5)
     assert state == sim.snapshot() == Simulator(fresh).snapshot()
     assert full_state(env) == full_state(fresh)
+
+
+@pytest.mark.parametrize(
+    "env_id", ["MiniGrid-ObstructedMaze-1Dlhb-v0", "CARRT/CascadingLockDoor-v0"]
+)
+def test_read_only_views_follow_the_state(env_id):
+    """`agent`, `codes`, `cells`, `objects` and `slot` are what the state says, after any step or
+    restore: each object's code holds where it lies (carrt.state's layout)."""
+    sim = Simulator.make(env_id, 0)
+    rng = random.Random(0)
+    states = [sim.snapshot()]
+    for _ in range(300):
+        sim.restore(rng.choice(states))
+        sim.step(rng.choice(ALL_ACTIONS))
+        states.append(sim.snapshot())
+        x, y, d, codes = states[-1]
+        assert sim.agent == (x, y, d) and sim.codes == codes
+        assert len(sim.objects) == len(codes) == sim.mutable_objects
+        for slot, (obj, code) in enumerate(zip(sim.objects, codes, strict=True)):
+            assert sim.slot(obj) == slot
+            where = location(code)
+            if where >= LOC_GRID:
+                assert sim.cells[where - LOC_GRID] is obj
+            elif where == LOC_CARRIED:
+                assert sim.env.carrying is obj
+        static = [c for c in sim.cells if c is not None and c not in sim.objects]
+        assert static and all(sim.slot(c) is None for c in static)
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs, named",
+    [
+        ("MiniGrid-Nope-v0", {}, "env id 'MiniGrid-Nope-v0' is not valid"),
+        ("CartPole-v1", {}, "needs a minigrid MiniGridEnv, got CartPoleEnv"),
+        ("MiniGrid-Empty-5x5-v0", {"size": 2}, "{'size': 2}: `assert width >= 3` failed"),
+        ("CARRT/DualHallway-v0", {"n_distractors": -1}, "n_distractors=-1 is out of range"),
+    ],
+    ids=["unknown-id", "not-minigrid", "minigrid-assertion", "out-of-range"],
+)
+def test_make_names_bad_input(env_id, kwargs, named):
+    """Bad input from the env layer is one ValueError naming it (the runner prints it in a line)."""
+    with pytest.raises(ValueError) as info:
+        Simulator.make(env_id, 0, **kwargs)
+    assert named in str(info.value) and info.value.__suppress_context__

@@ -18,7 +18,6 @@ import numpy as np
 import pandas as pd
 
 from carrt import records
-from carrt.checks import integer
 from carrt.analysis.runs import AggregateError, Run, find_run_dirs, milestone, read_runs
 from carrt.analysis.stats import (
     BOOTSTRAP_RESAMPLES,
@@ -30,6 +29,7 @@ from carrt.analysis.stats import (
     reduction,
     run_curve,
 )
+from carrt.checks import integer
 
 DEFAULT_GRID = 201
 # The paper's method and the baseline its headline compares it with; every planner is compared

@@ -43,6 +43,7 @@ from gymnasium import spaces
 
 from carrt.checks import integer
 from carrt.demos.base import Demonstration
+from carrt.sim import Simulator
 
 FORMAT = "carrt.demo/1"
 SOURCES = ("human", "scripted")
@@ -107,8 +108,6 @@ def shipped_names() -> list[str]:
 def _record_episode(demo: Demonstration) -> dict[str, Any]:
     """Play the demonstration through the real gymnasium env: what is stored is what minigrid
     gives, not what our Simulator computes (loading checks that the two agree)."""
-    import carrt.envs  # noqa: F401  (registers the paper's ids)
-
     env = gym.make(demo.env_id, **dict(demo.env_kwargs))
     try:
         obs, _ = env.reset(seed=demo.instance)
@@ -190,8 +189,6 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     """
     import minari
     from minari.data_collector import EpisodeBuffer
-
-    import carrt.envs  # noqa: F401  (registers the paper's ids)
 
     if demo.source not in SOURCES:
         raise ValueError(f"demo.source={demo.source!r} is not valid: valid sources are {SOURCES}")
@@ -408,11 +405,9 @@ def verify_replay(
 ) -> None:
     """Replay `demo` through the `Simulator` on its instance and compare every step with the
     stored observations; raises DemoMismatchError at the first step that differs."""
-    from carrt.sim import Simulator
-
     try:
         sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
-    except gym.error.Error as e:
+    except ValueError as e:
         raise DemoMismatchError(f"cannot build the env of demonstration {where}: {e}") from e
     env = sim.env
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from minigrid.core.mission import MissionSpace
 from minigrid.minigrid_env import MiniGridEnv
 
-from carrt.envs.objects import BoundedGrid
+from carrt.checks import integer
+from carrt.objects import BoundedGrid
 
 # The planner's budget ends an exploration, never the environment: minigrid truncates at
 # max_steps, so it is set far beyond any budget.
@@ -43,8 +44,7 @@ class ExplorationEnv(MiniGridEnv):
 
 def check_range(name: str, value: int, low: int, high: int | None = None) -> int:
     """Validate an integer parameter, naming it and its valid range when it is out of range."""
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
+    integer(name, value)
     if value < low or (high is not None and value > high):
         valid = f">= {low}" if high is None else f"in [{low}, {high}]"
         raise ValueError(f"{name}={value} is out of range: valid values are {valid}")
