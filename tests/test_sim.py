@@ -473,7 +473,7 @@ def test_read_only_views_follow_the_state(env_id):
 @pytest.mark.parametrize(
     "env_id, kwargs, named",
     [
-        ("MiniGrid-Nope-v0", {}, "env id 'MiniGrid-Nope-v0' is not valid"),
+        ("MiniGrid-Nope-v0", {}, "env id 'MiniGrid-Nope-v0' is not a registered env"),
         ("CartPole-v1", {}, "needs a minigrid MiniGridEnv, got CartPoleEnv"),
         ("MiniGrid-Empty-5x5-v0", {"size": 2}, "{'size': 2}: `assert width >= 3` failed"),
         ("CARRT/DualHallway-v0", {"n_distractors": -1}, "n_distractors=-1 is out of range"),
