@@ -133,7 +133,7 @@ class Simulator:
                 f"env id {env_id!r} is not a registered env: {hint}choose a minigrid game: the "
                 f"paper's ({', '.join(k for k in games if k.startswith('CARRT/'))}) or any of "
                 f"minigrid's MiniGrid-* ids (every registered id: gymnasium.pprint_registry())"
-            )
+            ) from None
         try:
             env = gym.make(env_id, **kwargs)
             env.reset(seed=seed)
