@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from carrt import records
+from carrt.planners.base import Problem
 from carrt.records import atomic_write
 
 TILE = 16
@@ -101,12 +102,12 @@ def draw_run(run_dir: Path, problem, record: dict[str, Any], discoveries) -> Pat
 
 def draw_run_dir(run_dir: Path) -> Path:
     """`coverage.png` of a complete run dir, its map rebuilt from the record's config."""
-    from carrt.run import build_problem
-
     record = records.read_record(run_dir)
     if "config" not in record:
         raise records.RecordError(f"{Path(run_dir) / records.RUN_JSON}: no config to rebuild from")
-    problem = build_problem(record["config"])
+    config = record["config"]
+    env = config["env"]
+    problem = Problem.make(env["id"], config["instance"], **env["kwargs"])
     frame = records.read_discoveries(run_dir)
     return draw_run(run_dir, problem, record, frame.itertuples(index=False))
 

@@ -44,7 +44,8 @@ from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
 from carrt import records
-from carrt.run import config_hash
+from carrt.run import config_hash, root_message, run, summary_line
+from carrt.sweep import clear_failure, record_failure
 
 HYDRA_SUBDIR = ".hydra"  # Hydra's default hydra.output_subdir
 
@@ -433,16 +434,13 @@ def write_hydra_files(job: Job) -> None:
 
 def execute(job: Job) -> Outcome:
     """Run one job in this process; a failure is recorded in its run dir and returned."""
-    from carrt.run import _root_message, run, summary_line
-    from carrt.sweep import clear_failure, record_failure
-
     try:
         write_hydra_files(job)
         record = run(job.config, job.run_dir, multirun=True)
         clear_failure(job.run_dir)
     except Exception as e:
         path = record_failure(job.run_dir, job.overrides, e)
-        line = f"FAILED {' '.join(job.overrides)}: {_root_message(e)} ({path})"
+        line = f"FAILED {' '.join(job.overrides)}: {root_message(e)} ({path})"
         return Outcome(job.num, "failed", line, recorded=True)
     return Outcome(job.num, "ran", summary_line(record, job.run_dir), _brief(record))
 

@@ -40,6 +40,51 @@ REQUIRED_KEYS = (
 )
 
 
+# what a run's outcome holds (carrt.planners.ExplorationResult), copied into its record
+OUTCOME_KEYS = (
+    "positions_seeded",
+    "positions_found",
+    "saturated_at",
+    "iterations",
+    "env_steps",
+    "tree_size",
+)
+
+
+def make_record(
+    *,
+    config: dict[str, Any],
+    env_id: str,
+    instance: int,
+    reachable_total: int,
+    result: Any,
+    wall_s: float,
+    peak_rss_mb: float,
+    versions: dict[str, str],
+    config_hash: str,
+) -> dict[str, Any]:
+    """The record of one run: what made it (its resolved config and its hash), what it found
+    (`result`'s OUTCOME_KEYS and extras) and what it cost."""
+    return {
+        "schema": SCHEMA,
+        "env_id": env_id,
+        "env": config["env"]["name"],
+        "instance": instance,
+        "planner": config["planner"]["name"],
+        "seed": config["seed"],
+        "budget": config["budget"],
+        "stop_at_saturation": bool(config["stop_at_saturation"]),
+        "reachable_total": reachable_total,
+        **{key: getattr(result, key) for key in OUTCOME_KEYS},
+        "wall_s": round(wall_s, 4),
+        "peak_rss_mb": round(peak_rss_mb, 1),
+        "versions": versions,
+        "config_hash": config_hash,
+        "config": config,
+        "extras": result.extras,
+    }
+
+
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 

@@ -37,6 +37,7 @@ from omegaconf import DictConfig, OmegaConf
 from carrt import records, schema
 from carrt.checks import integer
 from carrt.cli import hydra_argv
+from carrt.coverage import draw_run
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
 from carrt.sweep import clear_failure, record_failure
@@ -223,35 +224,21 @@ def run(
     for leftover in run_dir.glob(".*.tmp") if run_dir.is_dir() else ():
         leftover.unlink(missing_ok=True)
     problem, result, wall = explore(cfg, show_progress)
-    record = {
-        "schema": records.SCHEMA,
-        "env_id": problem.env_id,
-        "env": cfg["env"]["name"],
-        "instance": problem.instance,
-        "planner": cfg["planner"]["name"],
-        "seed": cfg["seed"],
-        "budget": cfg["budget"],
-        "stop_at_saturation": bool(cfg["stop_at_saturation"]),
-        "reachable_total": len(problem.reachable),
-        "positions_seeded": result.positions_seeded,
-        "positions_found": result.positions_found,
-        "saturated_at": result.saturated_at,
-        "iterations": result.iterations,
-        "env_steps": result.env_steps,
-        "tree_size": result.tree_size,
-        "wall_s": round(wall, 4),
+    record = records.make_record(
+        config=cfg,
+        env_id=problem.env_id,
+        instance=problem.instance,
+        reachable_total=len(problem.reachable),
+        result=result,
+        wall_s=wall,
         # the process's peak so far: in a reused worker it covers its earlier jobs too
-        "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
-        "versions": versions(),
-        "config_hash": digest,
-        "config": cfg,
-        "extras": result.extras,
-    }
+        peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        versions=versions(),
+        config_hash=digest,
+    )
     run_dir.mkdir(parents=True, exist_ok=True)
     records.write_discoveries(run_dir / records.DISCOVERIES, result.discoveries)
     if coverage:
-        from carrt.coverage import draw_run
-
         draw_run(run_dir, problem, record, result.discoveries)
     records.write_json(run_dir / records.RUN_JSON, record)  # last: marks the dir complete
     return record
@@ -271,7 +258,7 @@ def summary_line(record: dict[str, Any], run_dir: Path) -> str:
     )
 
 
-def _root_message(error: BaseException) -> str:
+def root_message(error: BaseException) -> str:
     """The message of the error that started it all (Hydra wraps errors raised while building)."""
     while error.__cause__ is not None or (
         isinstance(error, InstantiationException) and error.__context__ is not None
@@ -295,7 +282,7 @@ def main(cfg: DictConfig) -> None:
             # (carrt.sweep.FailureReport lists the failures and exits non-zero at the end)
             path = record_failure(run_dir, list(hydra_cfg.overrides.task), e)
             print(
-                f"FAILED {' '.join(hydra_cfg.overrides.task)}: {_root_message(e)} ({path})",
+                f"FAILED {' '.join(hydra_cfg.overrides.task)}: {root_message(e)} ({path})",
                 file=sys.stderr,
                 flush=True,
             )
@@ -303,7 +290,7 @@ def main(cfg: DictConfig) -> None:
         if not isinstance(e, ValueError | InstantiationException):
             raise
         # bad input: one clear message, no traceback, and nothing written
-        print(f"carrt.run: error: {_root_message(e)}", file=sys.stderr)
+        print(f"carrt.run: error: {root_message(e)}", file=sys.stderr)
         sys.exit(2)
     # one write of the whole line: parallel workers share the pipe, and a single write below
     # PIPE_BUF never interleaves with another
