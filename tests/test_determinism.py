@@ -20,7 +20,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from carrt.bc import load_policy
-from carrt.bc.inference import GRID_BITS, _Linear, _Residual, _TileConv, on_grid, softmax
+from carrt.bc.inference import (
+    GRID_BITS,
+    LinearLayer,
+    ResidualLayer,
+    TileConvLayer,
+    on_grid,
+    softmax,
+)
 from carrt.bc.model import TILE_SIZE
 from carrt.bc.policy import ClonedPolicy
 from carrt.planners import LaplaceSmoothing, Problem, ca_rrt
@@ -53,7 +60,7 @@ def nudged(policy: ClonedPolicy, ulps: int, seed: int) -> ClonedPolicy:
 
     network = twin.network
     first = network.first
-    assert isinstance(first, _TileConv)
+    assert isinstance(first, TileConvLayer)
     nudge(first.weight)
     nudge(first.bias)
     row = first.row
@@ -68,12 +75,12 @@ def nudged(policy: ClonedPolicy, ulps: int, seed: int) -> ClonedPolicy:
     first.row = nudged_row
     touched = 0
     for layer in network.layers:
-        convs = (layer.conv1, layer.conv2) if isinstance(layer, _Residual) else (layer,)
+        convs = (layer.conv1, layer.conv2) if isinstance(layer, ResidualLayer) else (layer,)
         for part in convs:
             if hasattr(part, "weight"):
                 nudge(part.weight)
                 touched += 1
-    assert touched >= 7 and any(isinstance(layer, _Linear) for layer in network.layers)
+    assert touched >= 7 and any(isinstance(layer, LinearLayer) for layer in network.layers)
     return twin
 
 

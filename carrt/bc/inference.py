@@ -18,7 +18,7 @@ four a layer:
   with weights laid out to match, torch's (channel, height, width) order included.
 
 A first convolution whose kernel is its stride, unpadded, reads each k x k tile of the image on
-its own (`_TileConv`): the paper's network as we shape it reads one 8 x 8 map cell per output.
+its own (`TileConvLayer`): the paper's network as we shape it reads one 8 x 8 map cell per output.
 Its output at a cell is then a function of that cell's tile alone, and is computed once per
 tile ever met. A view that comes as its grid of tile kinds (`carrt.view.kinds_of`, from its
 signature) skips both its image and that convolution; an image is cut into its tiles and takes
@@ -74,7 +74,7 @@ def _geometry(conv: nn.Conv2d) -> tuple[int, int, int]:
     return k, s, p
 
 
-class _Conv:
+class ConvLayer:
     """A convolution from one map's rows to the next's, as one matrix product."""
 
     def __init__(
@@ -132,10 +132,10 @@ class _ReLU:
         return np.maximum(x, self.zeros, out=x)
 
 
-class _Residual:
+class ResidualLayer:
     def __init__(self, block: ResidualBlock, in_shape: tuple[int, int, int]):
-        self.conv1 = _Conv(block.conv1, in_shape)
-        self.conv2 = _Conv(block.conv2, self.conv1.out_shape, renew_ones=False)
+        self.conv1 = ConvLayer(block.conv1, in_shape)
+        self.conv2 = ConvLayer(block.conv2, self.conv1.out_shape, renew_ones=False)
         self.relu = _ReLU(self.conv2.out.shape)
         self.out, self.out_shape = self.conv2.out, self.conv2.out_shape
 
@@ -145,7 +145,7 @@ class _Residual:
         return self.relu(out)
 
 
-class _Linear:
+class LinearLayer:
     """A fully connected layer over a vector that ends in a 1 (the bias's input), giving one
     that does too unless it is the last layer. `layout`, for the first one after the maps: the
     flattened rows' torch input index per position (-1 the ones, -2 the zero row)."""
@@ -170,7 +170,7 @@ class _Linear:
         return np.dot(x, self.weight)  # one view: a vector, which np.dot takes fastest
 
 
-class _TileConv:
+class TileConvLayer:
     """A first convolution with kernel = stride = k, unpadded, over a uint8 image of k x k
     tiles: each tile's output row (ReLU included when the network applies one next, and the
     ones column) computed once, one tile at a time, and kept by tile content and by tile kind."""
@@ -273,7 +273,7 @@ class NumpyNetwork:
 
     def __init__(self, first, layers: list, view_shape: tuple[int, int, int]):
         self.first, self.layers, self.view_shape = first, layers, view_shape
-        self.reads_tiles = isinstance(first, _TileConv)
+        self.reads_tiles = isinstance(first, TileConvLayer)
 
     def _rest(self, x: np.ndarray) -> np.ndarray:
         for layer in self.layers:
@@ -331,27 +331,27 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
             or len({*m.stride}) != 1
             or not isinstance(m.padding, tuple)
             or len({*m.padding}) != 1
-            or not _Conv.fits(m)
+            or not ConvLayer.fits(m)
         ):
             return None
     if not isinstance(modules[-1], nn.Linear):
         return None
     head, *modules = modules
-    if _TileConv.fits(head, view_shape):
+    if TileConvLayer.fits(head, view_shape):
         relu = bool(modules) and isinstance(modules[0], nn.ReLU)
-        first = _TileConv(head, view_shape, relu)
+        first = TileConvLayer(head, view_shape, relu)
         layers: list = []
         if relu:
             modules = modules[1:]
     else:
         first = _ImageRows(view_shape)
-        layers = [_Conv(head, view_shape, scale=1 / 255.0)]
+        layers = [ConvLayer(head, view_shape, scale=1 / 255.0)]
     start = layers[0] if layers else first
     shape, array = start.out_shape, start.out.shape  # the map's (h, w, c); what is handed on
     layout, flattened, last = None, False, modules[-1]
     for m in modules:
         if isinstance(m, nn.Conv2d | ResidualBlock):
-            layers.append((_Conv if isinstance(m, nn.Conv2d) else _Residual)(m, shape))
+            layers.append((ConvLayer if isinstance(m, nn.Conv2d) else ResidualLayer)(m, shape))
             shape, array = layers[-1].out_shape, layers[-1].out.shape
         elif isinstance(m, nn.ReLU):
             layers.append(_ReLU(array))
@@ -362,7 +362,7 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
         elif isinstance(m, nn.Linear):
             if not flattened:
                 return None  # a fully connected layer over an unflattened map
-            layers.append(_Linear(m, layout, m is last))
+            layers.append(LinearLayer(m, layout, m is last))
             layout, array = None, layers[-1].out_shape  # the next reads this one's outputs
         # dropout: the identity at inference
     return NumpyNetwork(first, layers, view_shape)
