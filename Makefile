@@ -55,10 +55,8 @@ EXPERIMENTS := outputs/experiments/$(SCALE)
 
 figures: $(STAMP)
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
-	for f in $(FIGURES); do \
-	  $(PY) -m carrt.run -m +figure=$$f "seed=$(SEEDS_$(SCALE))" budget=$(BUDGET_$(SCALE)) \
-	    scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS) || exit 1; \
-	done
+	$(PY) -m carrt.paper_sweeps $(FIGURES) "seed=$(SEEDS_$(SCALE))" budget=$(BUDGET_$(SCALE)) \
+	  scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
 	$(PY) -m carrt.aggregate $(EXPERIMENTS) --out $(EXPERIMENTS)
 	$(PY) -m carrt.figures $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SCALE))
 	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS))

@@ -167,3 +167,27 @@ def test_report_without_an_aggregate_says_what_to_run(tmp_path, capsys):
     assert report_main([str(tmp_path), "--out", str(tmp_path / "out")]) == 2
     assert "python -m carrt.aggregate" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_paper_sweeps_refuse_an_unknown_figure(capsys):
+    from carrt import paper_sweeps
+
+    assert paper_sweeps.main(["dual_hallway", "nope", "seed=0"]) == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and "cascading_lock_door" in err and "_base" not in err
+
+
+def test_the_paper_sweeps_run_each_figure_as_a_multirun(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "carrt.paper_sweeps", "dual_hallway", "sideways", "seed=0"]
+        + ["budget=200", "planner=rrt", "scale=paper-sweeps-test", f"models_dir={MODELS}"]
+        + [f"hydra.sweep.dir={tmp_path}/" + "${figure}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.count(" ran, 0 failed") == 2 and "RuntimeWarning" not in proc.stderr
+    runs = sorted(p.relative_to(tmp_path).parts[:2] for p in tmp_path.glob("**/run.json"))
+    assert runs == [("dual_hallway", "dual_hallway"), ("sideways", "sideways")]

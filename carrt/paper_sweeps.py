@@ -1,0 +1,50 @@
+"""The sweeps of the paper's figures, one Hydra multirun each, in one process:
+
+    python -m carrt.paper_sweeps dual_hallway sideways 'seed=range(100)' budget=20000 scale=full
+
+Each FIGURE runs as `python -m carrt.run -m +figure=FIGURE OVERRIDE...` would run it (words
+with `=` are overrides, given to every figure). `make figures` runs them this way: one process
+starts once for all five sweeps, so that re-issuing a complete `make figures` costs the
+reading of its records, not five starts of Python, carrt and Hydra. A figure whose sweep fails
+stops the others, with its exit code.
+"""
+
+from __future__ import annotations
+
+import runpy
+import sys
+import warnings
+from pathlib import Path
+
+FIGURES = Path(__file__).resolve().parents[1] / "experiments" / "figure"
+
+
+def known() -> list[str]:
+    return sorted(p.stem for p in FIGURES.glob("*.yaml") if not p.stem.startswith("_"))
+
+
+def main(argv: list[str] | None = None) -> int:
+    words = sys.argv[1:] if argv is None else list(argv)
+    overrides = [w for w in words if "=" in w]
+    figures = [w for w in words if "=" not in w]
+    unknown = [f for f in figures if f not in known()]
+    if not figures or unknown:
+        what = f"unknown figure(s) {', '.join(unknown)}" if unknown else "no figure given"
+        print(f"carrt.paper_sweeps: {what}: choose among {', '.join(known())}", file=sys.stderr)
+        return 2
+    program = sys.argv[0]
+    for figure in figures:
+        sys.argv = [program, f"+figure={figure}", *overrides, "-m"]
+        try:
+            with warnings.catch_warnings():
+                # carrt.run, run as the main module again, is also imported by the launcher
+                warnings.filterwarnings("ignore", category=RuntimeWarning, module="runpy")
+                runpy.run_module("carrt.run", run_name="__main__", alter_sys=True)
+        except SystemExit as e:  # a sweep with failures ends with its code
+            if e.code not in (None, 0):
+                return e.code if isinstance(e.code, int) else 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
