@@ -74,7 +74,6 @@ class Outcome:
     num: int
     status: str  # "ran" or "failed"
     line: str  # the summary line of a run, or what failed and where its traceback is
-    record: dict[str, Any] | None = None
     # a failure whose run dir holds its failed.json (one that holds none is noted in-process)
     recorded: bool = False
 
@@ -442,13 +441,8 @@ def execute(job: Job) -> Outcome:
         path = record_failure(job.run_dir, job.overrides, e)
         line = f"FAILED {' '.join(job.overrides)}: {root_message(e)} ({path})"
         return Outcome(job.num, "failed", line, recorded=True)
-    return Outcome(job.num, "ran", summary_line(record, job.run_dir), _brief(record))
+    return Outcome(job.num, "ran", summary_line(record, job.run_dir))
 
 
 def execute_batch(batch: list[Job]) -> list[Outcome]:
     return [execute(job) for job in batch]
-
-
-def _brief(record: dict[str, Any]) -> dict[str, Any]:
-    keys = ("planner", "env", "seed", "saturated_at", "iterations", "wall_s")
-    return {k: record.get(k) for k in keys}

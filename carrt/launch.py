@@ -104,16 +104,11 @@ class Progress:
         )
 
 
-def _lost(batch: Sequence[Job], why: str) -> list[Outcome]:  # (submitit's tasks)
+def _lost(batch: Sequence[Job], why: str) -> list[Outcome]:
     """Outcomes of a batch whose process died: what it completed counts, the rest failed."""
-    out = []
-    for job in batch:
-        if jobs.completed(job) is True:
-            out.append(
-                Outcome(job.num, "ran", f"complete (before its process ended): {job.run_dir}")
-            )
-        else:
-            out.append(Outcome(job.num, "failed", f"FAILED {' '.join(job.overrides)}: {why}"))
+    out: list[Outcome] = []
+    for job in _incomplete(batch, out.append):
+        out.append(Outcome(job.num, "failed", f"FAILED {' '.join(job.overrides)}: {why}"))
     return out
 
 

@@ -16,7 +16,7 @@ from gymnasium.envs.registration import EnvSpec
 from helpers import full_state
 from minigrid import wrappers
 from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX, STATE_TO_IDX
-from minigrid_fingerprint import fingerprint
+from minigrid_fingerprint import OBSERVATION_WRAPPERS, fingerprint
 
 from carrt.envs import PAPER_ENVS, HeavyBall, MultiLockDoor
 from carrt.reach import reachable_positions
@@ -28,15 +28,7 @@ TESTS = Path(__file__).resolve().parent
 
 # minigrid.wrappers, each as a user would apply it to one of our envs
 WRAPPERS = {
-    "ImgObsWrapper": wrappers.ImgObsWrapper,
-    "OneHotPartialObsWrapper": wrappers.OneHotPartialObsWrapper,
-    "FullyObsWrapper": wrappers.FullyObsWrapper,
-    "RGBImgObsWrapper": wrappers.RGBImgObsWrapper,
-    "RGBImgPartialObsWrapper": wrappers.RGBImgPartialObsWrapper,
-    "DictObservationSpaceWrapper": wrappers.DictObservationSpaceWrapper,
-    "SymbolicObsWrapper": wrappers.SymbolicObsWrapper,
-    "ViewSizeWrapper": lambda env: wrappers.ViewSizeWrapper(env, agent_view_size=5),
-    "FlatObsWrapper": wrappers.FlatObsWrapper,
+    **{k: w for k, w in OBSERVATION_WRAPPERS.items() if k != "none"},
     "ReseedWrapper": lambda env: wrappers.ReseedWrapper(env, seeds=(3, 4)),
     "ActionBonus": wrappers.ActionBonus,
     "PositionBonus": wrappers.PositionBonus,

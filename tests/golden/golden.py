@@ -22,6 +22,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from carrt import records
+
 ROOT = Path(__file__).resolve().parents[2]
 CONF = ROOT / "conf"
 RECORDS = Path(__file__).resolve().parent / "records.json"
@@ -35,14 +37,7 @@ SEEDS = (0, 1, 2)
 BUDGETS = {"cascading_lock_door": 4000}
 BUDGET = 3000
 # The outcomes compared; the discoveries by their hash.
-KEYS = (
-    "positions_seeded",
-    "positions_found",
-    "saturated_at",
-    "iterations",
-    "env_steps",
-    "tree_size",
-)
+KEYS = records.OUTCOME_KEYS
 
 
 def sample() -> list[tuple[str, str, int]]:
@@ -117,7 +112,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--models-dir", default=None, help="default: a fresh temporary dir")
     args = parser.parse_args(argv)
     sys.path.insert(0, str(ROOT))
-    from carrt.records import atomic_write
 
     rows = compute(args.models_dir)
     if args.check:
@@ -125,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         print("\n".join(diff) or f"{len(rows)} runs: all as in {args.out}")
         return 1 if diff else 0
     text = json.dumps(rows, indent=1) + "\n"
-    atomic_write(args.out, lambda tmp: tmp.write_text(text))
+    records.atomic_write(args.out, lambda tmp: tmp.write_text(text))
     print(f"wrote {len(rows)} runs to {args.out}")
     return 0
 
