@@ -111,7 +111,9 @@ class GoExploreConfig:
     chosen: list[float] = MISSING
     chosen_since_new: list[float] = MISSING
     neighbour_weight: float = MISSING
-    doors: bool = MISSING
+    low_level_weight: float = MISSING
+    reset_on_update: bool = MISSING
+    doors: str = MISSING  # none | adjacent | all
 
 
 @dataclass

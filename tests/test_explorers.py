@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
+from carrt.objects import MultiLockDoor
 from carrt.planners import Frontier, GoExplore, Problem
-from carrt.planners.go_explore import CellAbstraction
+from carrt.planners.go_explore import CellAbstraction, better
 from carrt.run import run
-from carrt.state import FORWARD, LOC_CARRIED, STATE_BITS
+from carrt.state import FORWARD, LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = tempfile.mkdtemp(prefix="carrt-test-models-")
@@ -39,28 +40,93 @@ def test_a_cells_selection_weight_is_the_papers_count_terms_plus_missing_neighbo
     assert more[0] < w[0]
 
 
+def test_the_level_term_divides_a_cell_per_point_of_score_below_the_best():
+    planner = GoExplore(
+        seen=(1.0, 0.5),
+        chosen=(0, 0.5),
+        chosen_since_new=(0, 0.5),
+        neighbour_weight=0.0,
+        low_level_weight=0.1,
+    )
+    counts = np.zeros(3)
+    w = planner.weights(counts, counts, counts, counts, np.array([4.0, 3.0, 2.0]))
+    assert w == pytest.approx([1.0, 0.1, 0.01])
+    # the default (1) leaves scores out of the selection
+    assert GoExplore().weights(counts, counts, counts, counts, np.array([4.0, 0.0, 1.0])) == (
+        pytest.approx(GoExplore().weights(counts, counts, counts, counts))
+    )
+
+
+def test_a_better_state_replaces_a_cells_a_higher_score_first_then_a_shorter_trajectory():
+    assert better(3, 50, 2, 10)  # a door more open beats a shorter way
+    assert better(2, 9, 2, 10)
+    assert not better(2, 10, 2, 10)
+    assert not better(1, 1, 2, 10)
+
+
 def test_bad_selection_terms_are_named():
     with pytest.raises(ValueError, match="seen"):
         GoExplore(seen=(0.1,))
     with pytest.raises(ValueError, match="neighbour_weight"):
         GoExplore(neighbour_weight=-1)
+    with pytest.raises(ValueError, match="low_level_weight"):
+        GoExplore(low_level_weight=-0.5)
     with pytest.raises(ValueError, match="repeat_prob"):
         GoExplore(repeat_prob=1.0)
+    with pytest.raises(ValueError, match=r"doors='some'.*'none', 'adjacent', 'all'"):
+        GoExplore(doors="some")
 
 
-def test_a_cell_is_position_carried_object_and_doors_not_direction():
+def test_a_cell_is_position_carried_object_and_the_doors_it_holds_not_direction():
     problem = Problem.make("CARRT/CascadingLockDoor-v0", 0)
-    cells = CellAbstraction(problem)
     x, y, d, codes = problem.start
-    assert cells.doors  # the MultiLockDoors are doors
-    ctx = cells.context(codes)
-    assert ctx == (tuple(codes[i] for i in cells.doors), -1)
-    # carrying an object changes the cell; turning does not (the direction is not in it)
     key = next(i for i, obj in enumerate(problem.sim.objects) if obj.can_pickup())
     carried = list(codes)
     carried[key] = LOC_CARRIED << STATE_BITS
-    assert cells.context(tuple(carried))[1] == key
-    assert (x, y, cells.context(codes)) == (x, y, ctx)
+    carried = tuple(carried)
+    every = CellAbstraction(problem, "all")
+    assert every.doors  # the MultiLockDoors are doors
+    assert every.context(codes, x, y) == (tuple(codes[i] for i in every.doors), -1)
+    # carrying an object changes the cell; the direction is not in it
+    assert every.context(carried, x, y)[1] == key
+    assert CellAbstraction(problem, "none").context(codes, x, y) == ((), -1)
+    # adjacent: a door's state only in the cells next to it
+    near = CellAbstraction(problem, "adjacent")
+    door = every.doors[0]
+    where = (codes[door] >> STATE_BITS) - LOC_GRID
+    dx, dy = where % problem.sim.width, where // problem.sim.width
+    assert near.context(codes, dx, dy - 1) == ((codes[door],), -1)
+    assert near.context(codes, dx + 3, dy - 3) == ((), -1)
+
+
+def test_a_states_score_counts_doors_opened_locks_opened_and_an_object_carried():
+    problem = Problem.make("CARRT/CascadingLockDoor-v0", 0)
+    cells = CellAbstraction(problem, "none")
+    codes = problem.start[3]
+    assert cells.score(codes) == 0
+    key = next(i for i, obj in enumerate(problem.sim.objects) if obj.can_pickup())
+    carried = list(codes)
+    carried[key] = LOC_CARRIED << STATE_BITS
+    assert cells.score(tuple(carried)) == 1
+    # one lock of the first MultiLockDoor opened, then all of them and the door swung open
+    door = CellAbstraction(problem, "all").doors[0]
+    state = codes[door] & STATE_MASK
+    locks = (state & ~MultiLockDoor.STAYS_OPEN) >> 1
+    assert locks, "the first door starts locked"
+    lowest = locks & -locks
+    one_open = list(codes)
+    one_open[door] = codes[door] - (lowest << 1)
+    assert cells.score(tuple(one_open)) == 1
+    swung = list(codes)
+    swung[door] = (codes[door] >> STATE_BITS << STATE_BITS) | (state & MultiLockDoor.STAYS_OPEN)
+    assert cells.score(tuple(swung)) == bin(locks).count("1") + 1
+    # minigrid's own doors: a point when open
+    dual = Problem.make("CARRT/DualHallway-v0", 0)
+    plain = CellAbstraction(dual, "all")
+    first = plain.doors[0]
+    opened = list(dual.start[3])
+    opened[first] = opened[first] >> STATE_BITS << STATE_BITS  # state 0: open
+    assert plain.score(dual.start[3]) == 0 and plain.score(tuple(opened)) == 1
 
 
 @pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8)])

@@ -1,22 +1,27 @@
 """Go-Explore (Ecoffet et al., "First return, then explore", Nature 2021), the exploration
 phase with a restorable simulator, as game reachability testing runs it (Lu et al. 2022).
 
-The algorithm, step by step as the paper's Methods give it:
+The algorithm, step by step as the paper's Methods give it, with the reference code's options
+for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
 
 - **Cells.** A cell is a domain-knowledge abstraction of the game state: the agent's position
-  and what it carries, and with `doors` the state of every door (open, closed, locked, the
-  locks left on a MultiLockDoor). Montezuma's cells hold the room, the position and the keys
-  held, not the pose nor the doors (a door opened shows in the keys held); the agent's
-  direction and where a dropped key lies are not part of a cell either.
-- **The archive** keeps one state per cell, the first reached; a later trajectory that reaches
-  the cell in fewer steps replaces it (the paper keeps the better trajectory: higher score, then
-  shorter; these games have no score).
-- **Selection.** A cell is chosen with probability proportional to its weight, the sum over its
+  and what it carries, plus (`doors`) no door's state, the states of the doors `adjacent` to
+  the position, or `all` of them (open, closed, locked, the locks left on a MultiLockDoor).
+  Montezuma's cells hold the level, the room, the position and the keys collected, not the
+  pose; here neither the agent's direction nor where a dropped key lies is in a cell.
+- **Score.** These games have no score; a state's score is its progress over the start (one
+  point per door open, per lock of a MultiLockDoor opened, and for an object carried), as the
+  objects collected are in the reference code's domain-knowledge cells.
+- **The archive** keeps one state per cell and replaces it by a better one: a higher score, or
+  as high and a shorter trajectory (the reference code's `should_accept_cell`). With
+  `reset_on_update` a replaced cell's counts start again (`--reset_cell_on_update`): a door
+  opened in a cell makes a better state of that cell, worth choosing again.
+- **Selection.** A cell is chosen with probability proportional to its weight: the sum over its
   counts (times seen, times chosen, times chosen since it last led to a new cell) of
-  w / (count + 1)^p, plus a neighbour term, `neighbour_weight` for each of its four
-  neighbouring positions that has no cell of the same context (carried object and doors) in
-  the archive: the reference code's selector (`randselectors.WeightedSelector`, its
-  `horiz_weight`/`vert_weight` for Montezuma's domain-knowledge cells).
+  w / (count + 1)^p, plus `neighbour_weight` for each of its four neighbouring positions that
+  has no cell of the same context in the archive (the reference selector's `horiz_weight` and
+  `vert_weight`), times `low_level_weight` per point its state's score lies below the best
+  score in the archive (the reference selector's level term, with the score as the level).
 - **Return** by restoring the cell's state: free, no iterations.
 - **Explore** from it for `explore_steps` steps (fewer if the game ends), each step repeating
   the previous action with probability `repeat_prob` and otherwise drawing a new one from the
@@ -33,10 +38,11 @@ import numpy as np
 from minigrid.core.world_object import Door
 
 from carrt.checks import integer
+from carrt.objects import MultiLockDoor
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
 from carrt.planners.priors import FixedPrior, Prior
 from carrt.planners.trace import GameCrash, Trace
-from carrt.state import LOC_CARRIED, STATE_BITS, position
+from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, position
 
 
 def _nonnegative(name: str, value: float) -> float:
@@ -46,37 +52,100 @@ def _nonnegative(name: str, value: float) -> float:
     return value
 
 
+DOOR_MODES = ("none", "adjacent", "all")
+
+
 class CellAbstraction:
-    """A state's cell: (x, y, context), the context being the codes of the doors and the slot of
-    the carried object (-1 for none). Contexts are cached by the state's codes (one dict lookup
-    a step once a map's combinations are known)."""
+    """A state's cell: (x, y, context), the context being the slot of the carried object (-1 for
+    none) and the codes of the doors the cell holds: none, those `adjacent` to the position (the
+    doors one step away, whose state decides whether that step passes), or `all` of them.
+    Contexts are cached by position and codes (one dict lookup a step once a map's combinations
+    are known).
 
-    def __init__(self, problem: Problem, doors: bool = True):
+    A state's *score* stands in for the game score these games lack, as the objects collected
+    stand in for it in the reference code's domain-knowledge cells (its `convert_score`): the
+    progress over the start, one point per door open, per lock of a MultiLockDoor opened, and
+    for an object carried, whatever the cell holds.
+    """
+
+    def __init__(self, problem: Problem, doors: str = "all"):
+        if doors not in DOOR_MODES:
+            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
         sim = problem.sim
-        self.doors = (
-            tuple(i for i, obj in enumerate(sim.objects) if isinstance(obj, Door)) if doors else ()
-        )
-        self._context: dict[tuple[int, ...], tuple] = {}
+        codes = problem.start[3]
+        width = sim.env.width
+        every_door = tuple(i for i, obj in enumerate(sim.objects) if isinstance(obj, Door))
+        # per door: its slot, whether it has locks of its own (a MultiLockDoor), its start locks
+        self._doors = {
+            i: (isinstance(sim.objects[i], MultiLockDoor), _locks(codes[i])) for i in every_door
+        }
+        self.mode = doors
+        self._every = every_door if doors == "all" else ()
+        # per position, the doors next to it (doors never move)
+        self._adjacent: dict[tuple[int, int], tuple[int, ...]] = {}
+        if doors == "adjacent":
+            for i in every_door:
+                cell = (codes[i] >> STATE_BITS) - LOC_GRID
+                dx, dy = cell % width, cell // width
+                for nx, ny in ((dx + 1, dy), (dx - 1, dy), (dx, dy + 1), (dx, dy - 1)):
+                    self._adjacent[(nx, ny)] = self._adjacent.get((nx, ny), ()) + (i,)
+        self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
+        self._scores: dict[tuple[int, ...], int] = {}
 
-    def context(self, codes: tuple[int, ...]) -> tuple:
-        ctx = self._context.get(codes)
-        if ctx is None:
+    @property
+    def doors(self) -> tuple[int, ...]:
+        """The slots of the doors every cell holds (`all`), else ()."""
+        return self._every
+
+    def context(self, codes: tuple[int, ...], x: int = -1, y: int = -1) -> tuple:
+        """The context of a state of these codes on (x, y) (the position matters only to
+        `adjacent`)."""
+        key = (x, y, codes)
+        known = self._known.get(key)
+        if known is None:
             carried = -1
             for i, code in enumerate(codes):
                 if code >> STATE_BITS == LOC_CARRIED:
                     carried = i
-            ctx = (tuple(codes[i] for i in self.doors), carried)
-            self._context[codes] = ctx
-        return ctx
+            held = self._every if self.mode == "all" else self._adjacent.get((x, y), ())
+            known = (tuple(codes[i] for i in held), carried)
+            self._known[key] = known
+        return known
+
+    def score(self, codes: tuple[int, ...]) -> int:
+        """The score of a state of these codes, every door counted, whatever its cell holds."""
+        score = self._scores.get(codes)
+        if score is None:
+            score = int(any(code >> STATE_BITS == LOC_CARRIED for code in codes))
+            for i, (multilock, start_locks) in self._doors.items():
+                state = codes[i] & STATE_MASK
+                if multilock:  # MultiLockDoor.state_code: bit 0 closed, bits 1-6 the locks left
+                    score += start_locks - _locks(codes[i]) + (not state & 1)
+                else:  # minigrid's Door: 0 open, 1 closed, 2 locked
+                    score += state == 0
+            self._scores[codes] = score
+        return score
+
+
+def _locks(code: int) -> int:
+    """The locks left on a MultiLockDoor of this code (0 for minigrid's doors' codes too)."""
+    return bin((code & STATE_MASK & ~MultiLockDoor.STAYS_OPEN) >> 1).count("1")
+
+
+def better(score: int, length: int, known_score: int, known_length: int) -> bool:
+    """Whether a state of `score` reached in `length` steps replaces a cell's state of
+    `known_score` reached in `known_length`: a higher score, or as high and shorter (the
+    reference code's `should_accept_cell`, optimising the score)."""
+    return score > known_score or (score == known_score and length < known_length)
 
 
 class GoExplore:
     """Go-Explore's exploration phase (see the module's docstring for each step).
 
-    `doors` adds the doors' states to the cells. `weights` are the prior's action weights (None:
-    uniform over minigrid's seven actions); `seen`, `chosen` and `chosen_since_new` are
-    (weight, power) pairs of the selection's count terms. `prior` (a `Prior`) replaces `weights`
-    where a planner brings its own (a cloned policy's, say).
+    `doors` says which doors' states the cells hold ("none", "adjacent", "all"). `weights` are
+    the prior's action weights (None: uniform over minigrid's seven actions); `seen`, `chosen`
+    and `chosen_since_new` are (weight, power) pairs of the selection's count terms. `prior`
+    (a `Prior`) replaces `weights` where a planner brings its own (a cloned policy's, say).
     """
 
     def __init__(
@@ -88,7 +157,9 @@ class GoExplore:
         chosen: Sequence[float] = (1.0, 0.5),
         chosen_since_new: Sequence[float] = (1.0, 0.5),
         neighbour_weight: float = 1.0,
-        doors: bool = False,
+        reset_on_update: bool = False,
+        low_level_weight: float = 1.0,
+        doors: str = "none",
         name: str = "go_explore",
         *,
         prior: Prior | None = None,
@@ -113,20 +184,33 @@ class GoExplore:
                 (_nonnegative(f"{term}[0]", pair[0]), _nonnegative(f"{term}[1]", pair[1]))
             )
         self.neighbour_weight = _nonnegative("neighbour_weight", neighbour_weight)
-        self.doors = bool(doors)
+        self.reset_on_update = bool(reset_on_update)
+        self.low_level_weight = _nonnegative("low_level_weight", low_level_weight)
+        if doors not in DOOR_MODES:
+            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
+        self.doors = doors
         self.name = name
 
     def weights(
-        self, seen: np.ndarray, chosen: np.ndarray, since_new: np.ndarray, missing: np.ndarray
+        self,
+        seen: np.ndarray,
+        chosen: np.ndarray,
+        since_new: np.ndarray,
+        missing: np.ndarray,
+        level: np.ndarray | None = None,
     ):
-        """The cells' selection weights from their counts and missing neighbours."""
+        """The cells' selection weights from their counts and missing neighbours, times
+        `low_level_weight` per point their state's score (`level`) lies below the best."""
         (ws, ps), (wc, pc), (wn, pn) = self.counts
-        return (
+        weights = (
             ws / (seen + 1.0) ** ps
             + wc / (chosen + 1.0) ** pc
             + wn / (since_new + 1.0) ** pn
             + self.neighbour_weight * missing
         )
+        if level is not None and self.low_level_weight != 1.0:
+            weights = weights * self.low_level_weight ** (level.max() - level)
+        return weights
 
     def explore(
         self,
@@ -142,7 +226,7 @@ class GoExplore:
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
         cells = CellAbstraction(problem, self.doors)
-        context = cells.context
+        context, score_of = cells.context, cells.score
         trace = Trace()  # every archived state's parent and the actions from it
 
         root = problem.start
@@ -152,10 +236,11 @@ class GoExplore:
         prior.start(problem)
         draw = prior.draw
 
-        # the archive: cell -> its entry; per entry its state, trace node, trajectory length
-        # and counts
+        # the archive: cell -> its entry; per entry its state, the state's score, its trace
+        # node, trajectory length and counts
         archive: dict[tuple, int] = {}
         states: list = []
+        state_scores: list[int] = []
         nodes: list[int] = []
         lengths: list[int] = []
         seen: list[int] = []
@@ -163,27 +248,34 @@ class GoExplore:
         since_new: list[int] = []
         missing: list[int] = []
         live: list[float] = []  # 0 for a state that ended the game: never chosen
+        added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
 
         def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
-            archive[cell] = len(states)
+            entry = len(states)
+            archive[cell] = entry
             states.append(state)
+            state_scores.append(score_of(state[3]))
             nodes.append(node)
             lengths.append(length)
             seen.append(0)
             chosen.append(0)
             since_new.append(0)
             x, y, ctx = cell
+            codes = state[3]
+            added_codes.append(codes)
             absent = 0
+            # a neighbour is the cell the same codes make on the next position (with `adjacent`
+            # its context holds that position's own doors)
             for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
-                neighbour = archive.get((nx, ny, ctx))
+                neighbour = archive.get((nx, ny, context(codes, nx, ny)))
                 if neighbour is None:
                     absent += 1
-                else:
-                    missing[neighbour] -= 1
+                elif context(added_codes[neighbour], x, y) == ctx:
+                    missing[neighbour] -= 1  # the cell it counted as missing, now found
             missing.append(absent)
             live.append(0.0 if terminal else 1.0)
 
-        add((root[0], root[1], context(root[3])), root, 0, 0)
+        add((root[0], root[1], context(root[3], root[0], root[1])), root, 0, 0)
         positions_seeded = len(found)
 
         # Planted bugs (Problem.monitor): every stepped state is checked (a door opened in place
@@ -191,6 +283,7 @@ class GoExplore:
         stop_saturated = stop_at_saturation and monitor is None
         iteration, episodes, new_cells = 0, 0, 0
         repeat_prob, explore_steps = self.repeat_prob, self.explore_steps
+        reset_on_update = self.reset_on_update
         if monitor is None:
             done = stop_at_saturation and found.saturated
         else:
@@ -202,6 +295,7 @@ class GoExplore:
                 np.asarray(chosen, dtype=float),
                 np.asarray(since_new, dtype=float),
                 np.asarray(missing, dtype=float),
+                np.asarray(state_scores, dtype=float),
             ) * np.asarray(live)
             cum = np.cumsum(w)
             u = rng.random(1 + 2 * explore_steps).tolist()
@@ -233,7 +327,7 @@ class GoExplore:
                         done = True
                     break
                 state = sim.snapshot()
-                cell = (state[0], state[1], context(state[3]))
+                cell = (state[0], state[1], context(state[3], state[0], state[1]))
                 known = archive.get(cell)
                 length = start_length + k + 1
                 if known is None:  # a new cell joins the archive
@@ -246,11 +340,15 @@ class GoExplore:
                         break
                 else:
                     seen[known] += 1
-                    if length < lengths[known] and not terminal:
-                        # a shorter trajectory to a known cell replaces its state
+                    score = score_of(state[3])
+                    if not terminal and better(score, length, state_scores[known], lengths[known]):
+                        # a better trajectory to a known cell replaces its state
                         states[known] = state
+                        state_scores[known] = score
                         nodes[known] = trace.add(start_node, tuple(actions))
                         lengths[known] = length
+                        if reset_on_update:
+                            seen[known] = chosen[known] = since_new[known] = 0
                 if monitor is not None:
                     now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
                     if monitor.check(state, iteration, now) and stop_at_saturation:
@@ -271,5 +369,10 @@ class GoExplore:
             positions_seeded=positions_seeded,
             saturated_at=found.saturated_at,
             tree_size=len(states),
-            extras={"archive_cells": len(states), "episodes": episodes, **prior.stats()},
+            extras={
+                "archive_cells": len(states),
+                "episodes": episodes,
+                "best_score": max(state_scores),
+                **prior.stats(),
+            },
         )
