@@ -112,6 +112,7 @@ class GoExploreConfig:
     chosen_since_new: list[float] = MISSING
     neighbour_weight: float = MISSING
     low_level_weight: float = MISSING
+    door_weight: float = MISSING
     reset_on_update: bool = MISSING
     doors: str = MISSING  # none | adjacent | all
 

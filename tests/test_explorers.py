@@ -40,20 +40,26 @@ def test_a_cells_selection_weight_is_the_papers_count_terms_plus_missing_neighbo
     assert more[0] < w[0]
 
 
-def test_the_level_term_divides_a_cell_per_point_of_score_below_the_best():
+def test_the_level_term_divides_a_cell_per_level_below_the_best_and_doors_ahead_add():
     planner = GoExplore(
         seen=(1.0, 0.5),
         chosen=(0, 0.5),
         chosen_since_new=(0, 0.5),
         neighbour_weight=0.0,
         low_level_weight=0.1,
+        door_weight=5.0,
     )
     counts = np.zeros(3)
-    w = planner.weights(counts, counts, counts, counts, np.array([4.0, 3.0, 2.0]))
+    w = planner.weights(counts, counts, counts, counts, np.array([2.0, 1.0, 0.0]))
     assert w == pytest.approx([1.0, 0.1, 0.01])
-    # the default (1) leaves scores out of the selection
-    assert GoExplore().weights(counts, counts, counts, counts, np.array([4.0, 0.0, 1.0])) == (
-        pytest.approx(GoExplore().weights(counts, counts, counts, counts))
+    # a door next to a cell not passed yet adds door_weight, under the same level factor
+    doors = np.array([0.0, 1.0, 2.0])
+    w = planner.weights(counts, counts, counts, counts, np.array([2.0, 1.0, 0.0]), doors)
+    assert w == pytest.approx([1.0, 0.1 * 6.0, 0.01 * 11.0])
+    # the defaults (1, 0) leave levels and doors out of the selection
+    default = GoExplore()
+    assert default.weights(counts, counts, counts, counts, np.array([4.0, 0.0, 1.0]), doors) == (
+        pytest.approx(default.weights(counts, counts, counts, counts))
     )
 
 
@@ -100,14 +106,16 @@ def test_a_cell_is_position_carried_object_and_the_doors_it_holds_not_direction(
 
 
 def test_a_states_score_counts_doors_opened_locks_opened_and_an_object_carried():
+    """The score (the better state of a cell) counts every progress; the level (the selection's
+    level term) only the locks opened, which no action undoes."""
     problem = Problem.make("CARRT/CascadingLockDoor-v0", 0)
     cells = CellAbstraction(problem, "none")
     codes = problem.start[3]
-    assert cells.score(codes) == 0
+    assert cells.score(codes) == cells.level(codes) == 0
     key = next(i for i, obj in enumerate(problem.sim.objects) if obj.can_pickup())
     carried = list(codes)
     carried[key] = LOC_CARRIED << STATE_BITS
-    assert cells.score(tuple(carried)) == 1
+    assert cells.score(tuple(carried)) == 1 and cells.level(tuple(carried)) == 0
     # one lock of the first MultiLockDoor opened, then all of them and the door swung open
     door = CellAbstraction(problem, "all").doors[0]
     state = codes[door] & STATE_MASK
@@ -116,17 +124,42 @@ def test_a_states_score_counts_doors_opened_locks_opened_and_an_object_carried()
     lowest = locks & -locks
     one_open = list(codes)
     one_open[door] = codes[door] - (lowest << 1)
-    assert cells.score(tuple(one_open)) == 1
+    assert cells.score(tuple(one_open)) == cells.level(tuple(one_open)) == 1
     swung = list(codes)
     swung[door] = (codes[door] >> STATE_BITS << STATE_BITS) | (state & MultiLockDoor.STAYS_OPEN)
-    assert cells.score(tuple(swung)) == bin(locks).count("1") + 1
-    # minigrid's own doors: a point when open
+    n = bin(locks).count("1")
+    assert cells.score(tuple(swung)) == n + 1 and cells.level(tuple(swung)) == n
+    # minigrid's own doors: a point of score when open, no level (closing undoes it)
     dual = Problem.make("CARRT/DualHallway-v0", 0)
     plain = CellAbstraction(dual, "all")
     first = plain.doors[0]
     opened = list(dual.start[3])
     opened[first] = opened[first] >> STATE_BITS << STATE_BITS  # state 0: open
     assert plain.score(dual.start[3]) == 0 and plain.score(tuple(opened)) == 1
+    assert plain.level(tuple(opened)) == 0
+    # where the doors are: every door's position, and from a position the doors one step away
+    assert len(plain.door_positions) == len(plain.doors)
+    dx, dy = next(iter(plain.door_positions))
+    assert (dx, dy) in plain.doors_next_to(dx, dy - 1) and not plain.doors_next_to(dx, dy - 3)
+
+
+def test_the_door_bonus_makes_go_explore_pass_the_doors_the_published_selector_misses():
+    """On Distractors the doors in the middle wall lead nowhere: the published selector cannot
+    tell their positions from walls, door_weight can (calibration instances, not a sweep's)."""
+    plain = with_door = 0
+    for instance in range(3000, 3010):
+        problem = Problem.make("CARRT/DualHallwayDistractors-v0", instance)
+        for weight in (0.0, 30.0):
+            result = GoExplore(
+                explore_steps=8,
+                weights=[0.15, 0.15, 0.4, 0.1, 0.05, 0.15, 0.0],
+                repeat_prob=0.0,
+                low_level_weight=0.01,
+                door_weight=weight,
+            ).explore(problem, np.random.default_rng(instance), 20000)
+            found = result.saturated_at is not None
+            plain, with_door = plain + (found and not weight), with_door + (found and weight > 0)
+    assert with_door > plain
 
 
 @pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8)])

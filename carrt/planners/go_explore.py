@@ -64,8 +64,9 @@ class CellAbstraction:
 
     A state's *score* stands in for the game score these games lack, as the objects collected
     stand in for it in the reference code's domain-knowledge cells (its `convert_score`): the
-    progress over the start, one point per door open, per lock of a MultiLockDoor opened, and
-    for an object carried, whatever the cell holds.
+    progress over the start, one point per door open, per lock opened, and for an object
+    carried, whatever the cell holds. Its *level* is the part of that progress no action undoes,
+    as a level of Montezuma's is: the locks opened (a MultiLockDoor's, or a locked door's).
     """
 
     def __init__(self, problem: Problem, doors: str = "all"):
@@ -90,7 +91,17 @@ class CellAbstraction:
                 for nx, ny in ((dx + 1, dy), (dx - 1, dy), (dx, dy + 1), (dx, dy - 1)):
                     self._adjacent[(nx, ny)] = self._adjacent.get((nx, ny), ()) + (i,)
         self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
-        self._scores: dict[tuple[int, ...], int] = {}
+        self._scores: dict[tuple[int, ...], tuple[int, int]] = {}  # per codes: (score, level)
+        self._start = codes
+        # where the doors stand, and per position the doors next to it
+        self.door_positions: set[tuple[int, int]] = set()
+        self._doors_next_to: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
+        for i in every_door:
+            cell = (codes[i] >> STATE_BITS) - LOC_GRID
+            door = (cell % width, cell // width)
+            self.door_positions.add(door)
+            for near in _neighbours(*door):
+                self._doors_next_to[near] = self._doors_next_to.get(near, ()) + (door,)
 
     @property
     def doors(self) -> tuple[int, ...]:
@@ -112,19 +123,39 @@ class CellAbstraction:
             self._known[key] = known
         return known
 
+    def doors_next_to(self, x: int, y: int) -> tuple[tuple[int, int], ...]:
+        """The positions of the doors one step from (x, y)."""
+        return self._doors_next_to.get((x, y), ())
+
     def score(self, codes: tuple[int, ...]) -> int:
         """The score of a state of these codes, every door counted, whatever its cell holds."""
-        score = self._scores.get(codes)
-        if score is None:
+        return self._score_level(codes)[0]
+
+    def level(self, codes: tuple[int, ...]) -> int:
+        """The level of a state of these codes: the locks opened since the start."""
+        return self._score_level(codes)[1]
+
+    def _score_level(self, codes: tuple[int, ...]) -> tuple[int, int]:
+        known = self._scores.get(codes)
+        if known is None:
             score = int(any(code >> STATE_BITS == LOC_CARRIED for code in codes))
+            level = 0
             for i, (multilock, start_locks) in self._doors.items():
                 state = codes[i] & STATE_MASK
                 if multilock:  # MultiLockDoor.state_code: bit 0 closed, bits 1-6 the locks left
-                    score += start_locks - _locks(codes[i]) + (not state & 1)
+                    opened = start_locks - _locks(codes[i])
+                    score += opened + (not state & 1)
                 else:  # minigrid's Door: 0 open, 1 closed, 2 locked
+                    opened = int(self._start[i] & STATE_MASK == 2 and state != 2)
                     score += state == 0
-            self._scores[codes] = score
-        return score
+                level += opened
+            known = (score, level)
+            self._scores[codes] = known
+        return known
+
+
+def _neighbours(x: int, y: int) -> tuple[tuple[int, int], ...]:
+    return ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1))
 
 
 def _locks(code: int) -> int:
@@ -159,6 +190,7 @@ class GoExplore:
         neighbour_weight: float = 1.0,
         reset_on_update: bool = False,
         low_level_weight: float = 1.0,
+        door_weight: float = 0.0,
         doors: str = "none",
         name: str = "go_explore",
         *,
@@ -186,6 +218,7 @@ class GoExplore:
         self.neighbour_weight = _nonnegative("neighbour_weight", neighbour_weight)
         self.reset_on_update = bool(reset_on_update)
         self.low_level_weight = _nonnegative("low_level_weight", low_level_weight)
+        self.door_weight = _nonnegative("door_weight", door_weight)
         if doors not in DOOR_MODES:
             raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
         self.doors = doors
@@ -198,15 +231,18 @@ class GoExplore:
         since_new: np.ndarray,
         missing: np.ndarray,
         level: np.ndarray | None = None,
+        doors: np.ndarray | float = 0.0,
     ):
-        """The cells' selection weights from their counts and missing neighbours, times
-        `low_level_weight` per point their state's score (`level`) lies below the best."""
+        """The cells' selection weights from their counts, their missing neighbours and the
+        doors next to them not yet passed (`doors`), times `low_level_weight` per level their
+        state lies below the best."""
         (ws, ps), (wc, pc), (wn, pn) = self.counts
         weights = (
             ws / (seen + 1.0) ** ps
             + wc / (chosen + 1.0) ** pc
             + wn / (since_new + 1.0) ** pn
             + self.neighbour_weight * missing
+            + self.door_weight * doors
         )
         if level is not None and self.low_level_weight != 1.0:
             weights = weights * self.low_level_weight ** (level.max() - level)
@@ -226,7 +262,7 @@ class GoExplore:
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
         cells = CellAbstraction(problem, self.doors)
-        context, score_of = cells.context, cells.score
+        context, score_of, level_of = cells.context, cells.score, cells.level
         trace = Trace()  # every archived state's parent and the actions from it
 
         root = problem.start
@@ -241,6 +277,7 @@ class GoExplore:
         archive: dict[tuple, int] = {}
         states: list = []
         state_scores: list[int] = []
+        levels: list[int] = []
         nodes: list[int] = []
         lengths: list[int] = []
         seen: list[int] = []
@@ -249,12 +286,18 @@ class GoExplore:
         missing: list[int] = []
         live: list[float] = []  # 0 for a state that ended the game: never chosen
         added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
+        # per entry the doors next to its position that no state has stood in yet, and per
+        # position its entries
+        doors_ahead: list[int] = []
+        on_position: dict[tuple[int, int], list[int]] = {}
+        visited = found.seen
 
         def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
             entry = len(states)
             archive[cell] = entry
             states.append(state)
             state_scores.append(score_of(state[3]))
+            levels.append(level_of(state[3]))
             nodes.append(node)
             lengths.append(length)
             seen.append(0)
@@ -266,7 +309,7 @@ class GoExplore:
             absent = 0
             # a neighbour is the cell the same codes make on the next position (with `adjacent`
             # its context holds that position's own doors)
-            for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            for nx, ny in _neighbours(x, y):
                 neighbour = archive.get((nx, ny, context(codes, nx, ny)))
                 if neighbour is None:
                     absent += 1
@@ -274,6 +317,14 @@ class GoExplore:
                     missing[neighbour] -= 1  # the cell it counted as missing, now found
             missing.append(absent)
             live.append(0.0 if terminal else 1.0)
+            doors_ahead.append(sum(door not in visited for door in cells.doors_next_to(x, y)))
+            on_position.setdefault((x, y), []).append(entry)
+
+        def passed(door: tuple[int, int]) -> None:
+            """A state stood in this door for the first time."""
+            for near in _neighbours(*door):
+                for other in on_position.get(near, ()):
+                    doors_ahead[other] -= 1
 
         add((root[0], root[1], context(root[3], root[0], root[1])), root, 0, 0)
         positions_seeded = len(found)
@@ -295,7 +346,8 @@ class GoExplore:
                 np.asarray(chosen, dtype=float),
                 np.asarray(since_new, dtype=float),
                 np.asarray(missing, dtype=float),
-                np.asarray(state_scores, dtype=float),
+                np.asarray(levels, dtype=float),
+                np.asarray(doors_ahead, dtype=float),
             ) * np.asarray(live)
             cum = np.cumsum(w)
             u = rng.random(1 + 2 * explore_steps).tolist()
@@ -335,7 +387,10 @@ class GoExplore:
                     add(cell, state, node, length, terminal)
                     found_new = True
                     new_cells += 1
-                    if found.record((state[0], state[1]), iteration) and stop_saturated:
+                    where = (state[0], state[1])
+                    if where not in visited and where in cells.door_positions:
+                        passed(where)
+                    if found.record(where, iteration) and stop_saturated:
                         done = True
                         break
                 else:
@@ -345,6 +400,7 @@ class GoExplore:
                         # a better trajectory to a known cell replaces its state
                         states[known] = state
                         state_scores[known] = score
+                        levels[known] = level_of(state[3])
                         nodes[known] = trace.add(start_node, tuple(actions))
                         lengths[known] = length
                         if reset_on_update:
@@ -373,6 +429,7 @@ class GoExplore:
                 "archive_cells": len(states),
                 "episodes": episodes,
                 "best_score": max(state_scores),
+                "best_level": max(levels),
                 **prior.stats(),
             },
         )
