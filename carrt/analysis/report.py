@@ -173,6 +173,49 @@ def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.
     )
 
 
+# the explorers section: every planner and variant compared on the paper maps, in this order
+EXPLORERS = (
+    "rrt",
+    "weighted_rrt",
+    "go_explore [door_weight=0]",
+    "go_explore",
+    "frontier",
+    "ca_rrt",
+    "ca_frontier",
+    "oracle",
+)
+
+
+def explorers_table(every: pd.DataFrame) -> list[str]:
+    """Per paper map and planner (with the published Go-Explore selector beside ours): the share
+    saturated, the median saturation iteration and its ratio to the oracle's (issue #13)."""
+    shown = [p for p in EXPLORERS if (every.planner == p).any()]
+    envs = [env for env in ORDER if (every.env == env).any()]
+    if not shown or not envs:
+        return []
+    rows = []
+    for planner in shown:
+        row = [planner]
+        for env in envs:
+            r = every[(every.env == env) & (every.planner == planner)]
+            if r.empty:
+                row.append("-")
+                continue
+            r = r.iloc[0]
+            row.append(
+                f"{md.percent(r.saturated_share)}, {_iters(r.sat_p50)} "
+                f"({md.ratio(r.get('sat_x_oracle'))})"
+            )
+        rows.append(row)
+    return [
+        "## Explorers",
+        "",
+        *md.template("report_explorers"),
+        "",
+        *md.table(["planner", *envs], rows),
+    ]
+
+
 def build(
     agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
 ) -> str:
@@ -260,6 +303,7 @@ def build(
     shown = SENSITIVITY_FIGURE if (figures_dir / SENSITIVITY_FIGURE).exists() else None
     lines += reproduction.sensitivity_table(sensitivity, shown)
     lines += reproduction.policies_table(every, comparisons)
+    lines += explorers_table(every)
     lines += ["## Every planner", "", *md.table(header, rows), "## Figures", ""]
     fig_out = out / "figures"
     for env in ORDER:
