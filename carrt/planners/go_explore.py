@@ -273,36 +273,34 @@ class GoExplore:
         draw = prior.draw
 
         # the archive: cell -> its entry; per entry its state, the state's score, its trace
-        # node, trajectory length and counts
+        # node and trajectory length, and its row of `terms`
         archive: dict[tuple, int] = {}
         states: list = []
         state_scores: list[int] = []
-        levels: list[int] = []
         nodes: list[int] = []
         lengths: list[int] = []
-        seen: list[int] = []
-        chosen: list[int] = []
-        since_new: list[int] = []
-        missing: list[int] = []
-        live: list[float] = []  # 0 for a state that ended the game: never chosen
+        # per entry, what its selection weight is made of, one array each (the selection
+        # computes every weight at once from them): its counts, its neighbours missing, its
+        # level, the doors next to it that no state has stood in yet, and 1 (0 for a state that
+        # ended the game: never chosen)
+        terms = np.zeros((7, 256))
+        seen, chosen, since_new, missing, levels, doors_ahead, live = terms
         added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
-        # per entry the doors next to its position that no state has stood in yet, and per
-        # position its entries
-        doors_ahead: list[int] = []
-        on_position: dict[tuple[int, int], list[int]] = {}
+        on_position: dict[tuple[int, int], list[int]] = {}  # per position its entries
         visited = found.seen
 
         def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
+            nonlocal terms, seen, chosen, since_new, missing, levels, doors_ahead, live
             entry = len(states)
+            if entry == terms.shape[1]:  # twice the room (the counts start at 0)
+                terms = np.concatenate([terms, np.zeros_like(terms)], axis=1)
+                seen, chosen, since_new, missing, levels, doors_ahead, live = terms
             archive[cell] = entry
             states.append(state)
             state_scores.append(score_of(state[3]))
-            levels.append(level_of(state[3]))
+            levels[entry] = level_of(state[3])
             nodes.append(node)
             lengths.append(length)
-            seen.append(0)
-            chosen.append(0)
-            since_new.append(0)
             x, y, ctx = cell
             codes = state[3]
             added_codes.append(codes)
@@ -315,9 +313,9 @@ class GoExplore:
                     absent += 1
                 elif context(added_codes[neighbour], x, y) == ctx:
                     missing[neighbour] -= 1  # the cell it counted as missing, now found
-            missing.append(absent)
-            live.append(0.0 if terminal else 1.0)
-            doors_ahead.append(sum(door not in visited for door in cells.doors_next_to(x, y)))
+            missing[entry] = absent
+            live[entry] = 0.0 if terminal else 1.0
+            doors_ahead[entry] = sum(door not in visited for door in cells.doors_next_to(x, y))
             on_position.setdefault((x, y), []).append(entry)
 
         def passed(door: tuple[int, int]) -> None:
@@ -341,17 +339,13 @@ class GoExplore:
             done = monitor.check(root, 0, list) and stop_at_saturation
         while not done and iteration < budget:
             # select a cell, with probability proportional to its weight
+            n = len(states)
             w = self.weights(
-                np.asarray(seen, dtype=float),
-                np.asarray(chosen, dtype=float),
-                np.asarray(since_new, dtype=float),
-                np.asarray(missing, dtype=float),
-                np.asarray(levels, dtype=float),
-                np.asarray(doors_ahead, dtype=float),
-            ) * np.asarray(live)
-            cum = np.cumsum(w)
+                seen[:n], chosen[:n], since_new[:n], missing[:n], levels[:n], doors_ahead[:n]
+            )
+            cum = np.cumsum(w * live[:n])
             u = rng.random(1 + 2 * explore_steps).tolist()
-            entry = min(int(np.searchsorted(cum, u[0] * cum[-1], "right")), len(states) - 1)
+            entry = min(int(np.searchsorted(cum, u[0] * cum[-1], "right")), n - 1)
             chosen[entry] += 1
             since_new[entry] += 1
             episodes += 1
@@ -429,7 +423,7 @@ class GoExplore:
                 "archive_cells": len(states),
                 "episodes": episodes,
                 "best_score": max(state_scores),
-                "best_level": max(levels),
+                "best_level": int(levels[: len(states)].max()),
                 **prior.stats(),
             },
         )
