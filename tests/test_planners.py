@@ -417,11 +417,12 @@ def _state(x, y, d=0, objs=()):
     return (x, y, d, objs)
 
 
-def test_position_index_nearest_matches_brute_force():
+@pytest.mark.parametrize("indexed", [40, 350])  # sparse: the product; dense: the cell lookup
+def test_position_index_nearest_matches_brute_force(indexed):
     rng = np.random.default_rng(0)
     width, height = 13, 29
     index = PositionIndex()
-    cells = rng.choice(width * height, size=40, replace=False)
+    cells = rng.choice(width * height, size=indexed, replace=False)
     positions = [(int(c % width), int(c // width)) for c in cells]
     node_position = {}
     node = 0
@@ -437,6 +438,15 @@ def test_position_index_nearest_matches_brute_force():
         got = index.nearest(qx, qy, u)
         want = positions[int(np.argmin(((centres - (qx, qy)) ** 2).sum(axis=1)))]
         assert node_position[got] == want, (qx, qy)
+
+
+def test_a_query_on_a_cells_edge_takes_the_first_position_added():
+    index = PositionIndex()
+    index.add((4, 2), 0)
+    index.add((3, 2), 1)
+    # x = 4.0 is as near to (3, 2)'s centre as to (4, 2)'s: the first added wins, as argmin's
+    assert index.nearest(4.0, 2.5, 0.0) == 0
+    assert index.nearest(4.5, 2.5, 0.0) == 0 and index.nearest(3.5, 2.5, 0.0) == 1
 
 
 def test_position_index_interleaved_adds_and_queries():

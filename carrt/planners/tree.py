@@ -69,9 +69,18 @@ class PositionIndex(NearestNeighbors):
     def nearest(self, qx: float, qy: float, u: float) -> int:
         """The node nearest to (qx, qy); u in [0, 1) picks among the nodes on that position.
 
-        Two distinct positions tie only on a set of queries of measure zero; argmin then takes
-        the first one added.
+        A query inside a cell's square is nearer to that cell's centre than to any other cell's
+        (the squares are the centres' Voronoi regions), so where that cell is indexed it is the
+        answer, found by a dict lookup; otherwise the product above. Two distinct positions tie
+        only on a set of queries of measure zero (the squares' edges, left to argmin); argmin
+        then takes the first one added.
         """
+        cx, cy = int(qx), int(qy)
+        if cx != qx and cy != qy and qx > 0.0 and qy > 0.0:
+            slot = self._slot.get((cx, cy))
+            if slot is not None:
+                nodes = self.nodes[slot]
+                return nodes[int(u * len(nodes))]
         if self._pending:
             self._rows = np.vstack([self._rows, np.array(self._pending)])
             self._pending.clear()
