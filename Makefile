@@ -73,7 +73,7 @@ figures: $(STAMP)
 	$(PY) -m carrt.paper_sweeps $(STOCK) "seed=$(SEEDS_$(SCALE))" budget=$(STOCK_BUDGET_$(SCALE)) \
 	  scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
 	$(PY) -m carrt.aggregate $(EXPERIMENTS) --out $(EXPERIMENTS)
-	$(PY) -m carrt.figures $(EXPERIMENTS) --out $(FIGURES_OUT)
+	$(PY) -m carrt.figures $(EXPERIMENTS) --from-aggregate --out $(FIGURES_OUT)
 	$(PY) -m carrt.analysis.bugs $(BUGS) --out $(EXPERIMENTS) --figures $(FIGURES_OUT)
 	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS))
 

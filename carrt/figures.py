@@ -3,9 +3,11 @@
 
     python -m carrt.figures outputs/multiruns/2026-01-01_12-00-00        # run dirs (recursive)
     python -m carrt.figures outputs/aggregate --out outputs/figures      # a carrt.aggregate dir
+    python -m carrt.figures outputs/experiments/full --from-aggregate   # its aggregate, not runs
 
 Given dirs holding run dirs, the aggregate is recomputed from them (the records are the source
-of truth); given only aggregate dirs (curves.parquet, summary.csv), those are read. Written,
+of truth); given only aggregate dirs (curves.parquet, summary.csv), or `--from-aggregate`, those
+are read. Written,
 atomically, into --out: `<env>.png`/`.pdf` per env and `all_envs.png`/`.pdf`.
 """
 
@@ -41,12 +43,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--out", type=Path, default=Path("outputs/figures"))
     parser.add_argument("--grid", type=int, default=DEFAULT_GRID, help="grid points per curve")
+    parser.add_argument(
+        "--from-aggregate",
+        action="store_true",
+        help="read the aggregate that carrt.aggregate wrote into the dirs, even where they hold "
+        "run dirs too (make figures: it has just written it)",
+    )
     args = parser.parse_args(argv)
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _print_warning
         try:
-            paths = write_figures(load(args.dirs, args.grid), args.out)
+            paths = write_figures(load(args.dirs, args.grid, args.from_aggregate), args.out)
         except (AggregateError, RecordError) as e:
             print(f"carrt.figures: error: {e}", file=sys.stderr)
             return 2

@@ -146,3 +146,21 @@ def test_command_line(sweep, tmp_path):
     )
     assert result.returncode == 2 and str(empty) in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "none").exists()
+
+
+def test_from_aggregate_reads_what_carrt_aggregate_wrote_beside_the_runs(sweep, tmp_path):
+    """make figures: the aggregate written into the sweep dir is read, not recomputed, and
+    draws the very figures the runs do."""
+    summary.write(tables.aggregate([sweep]), sweep)  # as `carrt.aggregate DIR --out DIR`
+    read = tables.load([sweep], from_aggregate=True)
+    assert read.runs.empty  # read, not recomputed (a recomputation keeps its runs)
+    assert not tables.load([sweep]).runs.empty
+    from_runs = figures.write_figures(tables.load([sweep]), tmp_path / "a")
+    from_aggregate = figures.write_figures(read, tmp_path / "b")
+    assert [p.name for p in from_runs] == [p.name for p in from_aggregate]
+    for a, b in zip(from_runs, from_aggregate, strict=True):
+        if a.suffix == ".png":
+            assert a.read_bytes() == b.read_bytes(), a.name
+    # the flag on a dir with no aggregate: the error names the dir
+    with pytest.raises(tables.AggregateError, match="curves"):
+        tables.load([tmp_path / "a"], from_aggregate=True)

@@ -485,16 +485,20 @@ def read_csv(path: Path) -> pd.DataFrame:
     return frame
 
 
-def load(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate:
+def load(
+    dirs: Sequence[Path | str], grid: int = DEFAULT_GRID, from_aggregate: bool = False
+) -> Aggregate:
     """The aggregate of `dirs`: recomputed from their run dirs (the records are the source of
-    truth), or, where they hold none, read from aggregate dirs (curves.parquet, summary.csv)."""
+    truth), or, where they hold none or `from_aggregate` says so, read from aggregate dirs
+    (curves.parquet, summary.csv, comparisons.csv, as `carrt.aggregate` wrote them)."""
     dirs = [Path(d) for d in dirs]
     for d in dirs:
         if not d.is_dir():
             raise AggregateError(f"{d}: no such directory (expected run, sweep or aggregate dir)")
-    complete, incomplete = find_run_dirs(dirs)
-    if complete or incomplete:
-        return aggregate(dirs, grid)
+    if not from_aggregate:
+        complete, incomplete = find_run_dirs(dirs)
+        if complete or incomplete:
+            return aggregate(dirs, grid)
     missing = [d for d in dirs if not (d / CURVES).is_file()]
     if missing:
         where = ", ".join(str(d) for d in missing)
