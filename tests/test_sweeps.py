@@ -114,7 +114,9 @@ def test_a_failing_job_does_not_stop_the_others(tmp_path):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
 def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
-    grid = ("planner=rrt,weighted_rrt", "seed=range(6)", "budget=2000", "hydra.launcher.n_jobs=2")
+    # runs long enough (rrt never saturates DualHallway within 20,000) that the kill, sent once
+    # two are complete, lands with most of the sweep still to run however loaded the machine
+    grid = ("planner=rrt,weighted_rrt", "seed=range(6)", "budget=20000", "hydra.launcher.n_jobs=2")
     reference = tmp_path / "reference"
     subprocess.run(sweep(reference, *grid), cwd=ROOT, capture_output=True, timeout=300, check=True)
 
@@ -127,7 +129,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
         start_new_session=True,  # its own process group: the kill reaches the workers too
     )
     deadline = time.monotonic() + 120
-    while len(list(target.glob("*/*/run.json"))) < 3 and time.monotonic() < deadline:
+    while len(list(target.glob("*/*/run.json"))) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)
     os.killpg(proc.pid, sig)
     proc.wait(timeout=60)
