@@ -9,9 +9,10 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   the position, or `all` of them (open, closed, locked, the locks left on a MultiLockDoor).
   Montezuma's cells hold the level, the room, the position and the keys collected, not the
   pose; here neither the agent's direction nor where a dropped key lies is in a cell.
-- **Score.** These games have no score; a state's score is its progress over the start (one
-  point per door open, per lock of a MultiLockDoor opened, and for an object carried), as the
-  objects collected are in the reference code's domain-knowledge cells.
+- **Score and level.** These games have no score; a state's score is its progress over the
+  start (one point per door open, per lock opened, and for an object carried), as the objects
+  collected are in the reference code's domain-knowledge cells. Its level is the part no action
+  undoes, the locks opened, as a level of Montezuma's is.
 - **The archive** keeps one state per cell and replaces it by a better one: a higher score, or
   as high and a shorter trajectory (the reference code's `should_accept_cell`). With
   `reset_on_update` a replaced cell's counts start again (`--reset_cell_on_update`): a door
@@ -20,8 +21,10 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   counts (times seen, times chosen, times chosen since it last led to a new cell) of
   w / (count + 1)^p, plus `neighbour_weight` for each of its four neighbouring positions that
   has no cell of the same context in the archive (the reference selector's `horiz_weight` and
-  `vert_weight`), times `low_level_weight` per point its state's score lies below the best
-  score in the archive (the reference selector's level term, with the score as the level).
+  `vert_weight`), plus `door_weight` for each door next to its position that no state has stood
+  in yet (ours: a wall next to a position is a missing neighbour too, so the neighbour term
+  cannot tell a door from a wall), all times `low_level_weight` per level its state lies below
+  the best in the archive (the reference selector's `low_level_weight`).
 - **Return** by restoring the cell's state: free, no iterations.
 - **Explore** from it for `explore_steps` steps (fewer if the game ends), each step repeating
   the previous action with probability `repeat_prob` and otherwise drawing a new one from the
