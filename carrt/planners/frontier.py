@@ -64,6 +64,7 @@ from carrt.state import (
 # the actions that may change a state, in the order they are pushed
 ACTIONS = (FORWARD, LEFT, RIGHT, TOGGLE, PICKUP, DROP)
 SKIP = 99  # a class for pairs that can no longer change anything
+N_CLASSES = 5  # the classes 0-4 of the module's docstring
 
 
 class _Objects:
@@ -76,6 +77,18 @@ class _Objects:
         self.pickable = [obj.can_pickup() for obj in sim.objects]
         self._cache: dict[tuple[int, ...], tuple[dict[int, tuple[int, int]], int]] = {}
         self._context: dict[tuple[int, ...], tuple] = {}
+        self._info: dict[tuple[int, ...], tuple[dict[int, tuple[int, int]], int, int]] = {}
+        self._numbers: dict[tuple, int] = {}  # context -> its number
+
+    def info(self, codes: tuple[int, ...]) -> tuple[dict[int, tuple[int, int]], int, int]:
+        """`of` and the number of `context`, in one look-up: what the search asks of every
+        state (equal contexts get equal numbers, which hash faster than the contexts)."""
+        known = self._info.get(codes)
+        if known is None:
+            context = self.context(codes)
+            number = self._numbers.setdefault(context, len(self._numbers))
+            known = self._info[codes] = (*self.of(codes), number)
+        return known
 
     def context(self, codes: tuple[int, ...]) -> tuple:
         """What is carried and the doors' codes: the state beyond where the agent stands that
@@ -176,8 +189,7 @@ class Frontier:
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
         objects = _Objects(problem)
-        of, door, pickable = objects.of, objects.door, objects.pickable
-        context = objects.context
+        of, info, door, pickable = objects.of, objects.info, objects.door, objects.pickable
         prior = self.prior
         if prior is not None:
             prior.start(problem)
@@ -188,12 +200,27 @@ class Frontier:
         node_of: dict = {}
         visited: set[tuple[int, int]] = found.seen
         wall: set[int] = set()  # cells that forward never entered with nothing on them
-        # (x, y, context) visited, the context being what is carried and the doors' states: a
-        # position is new again with a key in hand or a lock opened, not with a key dropped
+        # (x, y, context) visited, the context being what is carried and the doors' states (by
+        # its number, `_Objects.info`): a position is new again with a key in hand or a lock
+        # opened, not with a key dropped
         seen_carried: set = set()
-        heap: list = []
+        # One heap per class: the smallest class's smallest pair is the same pair as the
+        # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
+        # is (its key, node * 8 + action): the same order as (key, node, action).
+        heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
+        # per cell index, the cell ahead in each direction: (x, y, index), None outside the grid
+        ahead_of = [
+            [
+                (x + DX[d], y + DY[d], (y + DY[d]) * width + x + DX[d])
+                if 0 <= x + DX[d] < width and 0 <= y + DY[d] < height
+                else None
+                for d in range(4)
+            ]
+            for y in range(height)
+            for x in range(width)
+        ]
 
         def path(node: int) -> list[int]:
             actions = []
@@ -204,14 +231,13 @@ class Frontier:
 
         def look(x: int, y: int, d: int, on):
             """The cell ahead facing d: (x, y, index, the object on it or None); None outside."""
-            fx, fy = x + DX[d], y + DY[d]
-            if not (0 <= fx < width and 0 <= fy < height):
+            cell = ahead_of[y * width + x][d]
+            if cell is None:
                 return None
-            index = fy * width + fx
-            return fx, fy, index, on.get(index)
+            return (*cell, on.get(cell[2]))
 
-        def ahead_class(cell, codes) -> int:
-            """The class of stepping forward onto `cell` (a `look`)."""
+        def ahead_class(cell, ctx: int) -> int:
+            """The class of stepping forward onto `cell` (a `look`) in context `ctx`."""
             if cell is None:
                 return SKIP
             fx, fy, index, obj = cell
@@ -221,7 +247,7 @@ class Frontier:
                 return SKIP  # a closed door or an object: forward cannot enter
             if (fx, fy) not in visited:
                 return 0
-            if (fx, fy, context(codes)) not in seen_carried:
+            if (fx, fy, ctx) not in seen_carried:
                 return 3
             return 4
 
@@ -239,67 +265,47 @@ class Frontier:
             # DROP
             return SKIP if carried < 0 or obj is not None or cell[2] in wall else 3
 
-        def face_class(cell, codes, carried: int) -> int:
+        def face_class(cell, ctx: int, carried: int) -> int:
             """The best class of what can be done facing `cell` (a `look`)."""
-            best = ahead_class(cell, codes)
+            best = ahead_class(cell, ctx)
             if best > 2 and cell is not None:
                 if cell[3] is None:  # nothing there: only a drop
                     if carried >= 0 and cell[2] not in wall:
                         return 3
                     return best
                 for action in (TOGGLE, PICKUP):
-                    best = min(best, interact_class(action, cell, carried))
+                    c = interact_class(action, cell, carried)
+                    if c < best:
+                        best = c
             return best
 
-        def turn_class(action: int, state, on, carried: int, cells=None) -> int:
+        def turn_class(action: int, state, on, carried: int, ctx: int, cells=None) -> int:
             x, y, d, codes = state
             turned = (d - 1) & 3 if action == LEFT else (d + 1) & 3
             if (x, y, turned, codes) in node_of:
                 return SKIP
-            c = face_class(cells[turned] if cells else look(x, y, turned, on), codes, carried)
+            c = face_class(cells[turned] if cells else look(x, y, turned, on), ctx, carried)
             if c == 0:
                 return 1
             if action == LEFT:
                 back = (d + 2) & 3
-                if face_class(cells[back] if cells else look(x, y, back, on), codes, carried) == 0:
+                cell = cells[back] if cells else look(x, y, back, on)
+                if face_class(cell, ctx, carried) == 0:
                     return 2
-            return c if c == SKIP else max(c, 2)
+            return c if c >= 2 else 2  # face_class gives 0, 2, 3, 4 or SKIP: never 1
 
         def classify(node: int, action: int) -> int:
             state = states[node]
             x, y, d, codes = state
-            on, carried = of(codes)
+            on, carried, ctx = info(codes)
             if action == LEFT or action == RIGHT:
-                return turn_class(action, state, on, carried)
+                return turn_class(action, state, on, carried, ctx)
             cell = look(x, y, d, on)
             if action == FORWARD:
-                return ahead_class(cell, codes)
+                return ahead_class(cell, ctx)
             return interact_class(action, cell, carried)
 
-        def classify_all(state):
-            """Every action's class at a new node: the four cells around looked at once."""
-            x, y, d, codes = state
-            on, carried = of(codes)
-            cells = [look(x, y, k, on) for k in range(4)]
-            ahead = cells[d]
-            yield FORWARD, ahead_class(ahead, codes)
-            yield LEFT, turn_class(LEFT, state, on, carried, cells)
-            yield RIGHT, turn_class(RIGHT, state, on, carried, cells)
-            if ahead is not None and (ahead[3] is not None or carried >= 0):
-                for action in (TOGGLE, PICKUP, DROP):
-                    yield action, interact_class(action, ahead, carried)
-
-        def tiebreak(node: int, action: int, u: float) -> float:
-            if prior is None:
-                return u
-            cum = weights_of[node]
-            p = cum[action] - (cum[action - 1] if action > 0 else 0.0)
-            if p <= 0.0:
-                return 2.0
-            # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-            return -(math.log(p) - math.log(-math.log(u if u > 0.0 else 1e-300)))
-
-        weights_of: dict[int, list[float]] = {}
+        log = math.log
 
         def add(state, parent: int, action: int, terminal: bool, iteration: int) -> int | None:
             """A new state joins (the sim stands at it); its pairs are pushed."""
@@ -310,20 +316,45 @@ class Frontier:
             states.append(state)
             parents.append(parent)
             moves.append(action)
-            seen_carried.add((state[0], state[1], context(state[3])))
+            x, y, d, codes = state
+            on, carried, ctx = info(codes)
+            seen_carried.add((x, y, ctx))
             if monitor is not None and monitor.check(state, iteration, lambda: path(node)):
                 bugs_found.append(iteration)  # every planted bug found
             if terminal:
                 return node
-            if prior is not None:
-                weights_of[node] = prior.cumulative(node, state, iteration)
+            # every action's class, the four cells around looked at once
+            around = ahead_of[y * width + x]
+            cells = [None if c is None else (*c, on.get(c[2])) for c in around]
+            ahead = cells[d]
+            pairs = [
+                (FORWARD, ahead_class(ahead, ctx)),
+                (LEFT, turn_class(LEFT, state, on, carried, ctx, cells)),
+                (RIGHT, turn_class(RIGHT, state, on, carried, ctx, cells)),
+            ]
+            if ahead is not None and (ahead[3] is not None or carried >= 0):
+                for a in (TOGGLE, PICKUP, DROP):
+                    pairs.append((a, interact_class(a, ahead, carried)))
             if len(randoms) < len(ACTIONS):
                 randoms.extend(rng.random(4096).tolist())
-            push = heapq.heappush
-            for action, c in classify_all(state):
+            pop, push = randoms.pop, heapq.heappush
+            pair = node << 3
+            if prior is None:
+                for a, c in pairs:
+                    if c != SKIP:
+                        push(heaps[c], (pop(), pair | a))
+                return node
+            cum = prior.cumulative(node, state, iteration)
+            for a, c in pairs:
                 if c != SKIP:
-                    u = randoms.pop()
-                    push(heap, (c, u if prior is None else tiebreak(node, action, u), node, action))
+                    u = pop()
+                    p = cum[a] - (cum[a - 1] if a > 0 else 0.0)
+                    if p <= 0.0:
+                        key = 2.0
+                    else:
+                        # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
+                        key = -(log(p) - log(-log(u if u > 0.0 else 1e-300)))
+                    push(heaps[c], (key, pair | a))
             return node
 
         root = problem.start
@@ -345,12 +376,20 @@ class Frontier:
             done = stop_at_saturation and bool(bugs_found)
         heappop, heappush = heapq.heappop, heapq.heappush
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot
-        while not done and iteration < budget and heap:
-            c, key, node, action = heappop(heap)  # the most promising untried pair
+        record = found.record
+        while not done and iteration < budget:
+            c = 0
+            while c < N_CLASSES and not heaps[c]:
+                c += 1
+            if c == N_CLASSES:
+                break  # no pair left that may change anything
+            heap = heaps[c]
+            key, pair = heappop(heap)  # the most promising untried pair
+            node, action = pair >> 3, pair & 7
             now = classify(node, action)
             if now != c:  # it has become less promising since it was pushed
                 if now != SKIP:
-                    heappush(heap, (now, key, node, action))
+                    heappush(heaps[now], (key, pair))
                 continue
             iteration += 1
             state = states[node]
@@ -373,7 +412,7 @@ class Frontier:
                 continue
             new = add(child, node, action, terminal, iteration)
             if new is not None:
-                if found.record((child[0], child[1]), iteration) and stop_saturated:
+                if record((child[0], child[1]), iteration) and stop_saturated:
                     done = True
                 if bugs_found and stop_at_saturation:
                     done = True
