@@ -179,6 +179,11 @@ class FirstPersonView:
         # a mutable object's packed encoding -> its kind and whether the agent sees behind it
         self._objects: dict[int, tuple[int, int]] = {}
         self._signatures: dict[tuple, bytes] = {}  # what decides the window -> signature
+        # per direction, the window's top-left cell less the agent's (`_corner`)
+        self._corner_offsets = [self._corner(0, 0, d) for d in range(4)]
+        # the state's codes -> its objects on the grid, (x, y, packed encoding) each, and the
+        # carried one's packed encoding (None for empty hands): what `_in_sight` reads of them
+        self._placed: dict[tuple[int, ...], tuple[list[tuple[int, int, int]], int | None]] = {}
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -193,21 +198,35 @@ class FirstPersonView:
             return x - size + 1, y - size // 2
         return x - size // 2, y - size + 1
 
+    def _place(self, codes: tuple[int, ...]) -> tuple[list[tuple[int, int, int]], int | None]:
+        """The objects on the grid, (x, y, packed encoding) each, and the carried object's
+        packed encoding (None when the hands are empty), of the state's codes."""
+        width, kind_color = self.sim.width, self._kind_color
+        placed, carried = [], None
+        for slot, code in enumerate(codes):
+            loc = code >> STATE_BITS
+            if loc >= LOC_GRID:
+                x, y = (loc - LOC_GRID) % width, (loc - LOC_GRID) // width
+                placed.append((x, y, kind_color[slot] | (code & STATE_MASK)))
+            elif loc == LOC_CARRIED:
+                carried = kind_color[slot] | (code & STATE_MASK)
+        return placed, carried
+
     def _in_sight(self, x0: int, y0: int, d: int) -> tuple[list[tuple[int, int]], int | None]:
         """The mutable objects in the window whose top-left cell is (x0, y0), facing d: each
         one's place in the image's order and packed encoding; and the carried object's packed
         encoding (None when the hands are empty)."""
-        size, width, place = self.size, self.sim.width, self._rotated[d]
-        kind_color = self._kind_color
-        seen, carried = [], None
-        for slot, code in enumerate(self.sim.codes):
-            loc = code >> STATE_BITS
-            if loc >= LOC_GRID:
-                u, v = (loc - LOC_GRID) % width - x0, (loc - LOC_GRID) // width - y0
-                if 0 <= u < size and 0 <= v < size:
-                    seen.append((place[u * size + v], kind_color[slot] | (code & STATE_MASK)))
-            elif loc == LOC_CARRIED:
-                carried = kind_color[slot] | (code & STATE_MASK)
+        codes = self.sim.codes
+        found = self._placed.get(codes)
+        if found is None:
+            found = self._placed[codes] = self._place(codes)
+        placed, carried = found
+        size, place = self.size, self._rotated[d]
+        seen = []
+        for x, y, packed in placed:
+            u, v = x - x0, y - y0
+            if 0 <= u < size and 0 <= v < size:
+                seen.append((place[u * size + v], packed))
         return seen, carried
 
     def window(self, x0: int, y0: int, d: int, objects: list[tuple[int, int]]) -> np.ndarray:
@@ -254,7 +273,8 @@ class FirstPersonView:
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
         x, y, d = self.sim.agent
-        x0, y0 = self._corner(x, y, d)
+        dx, dy = self._corner_offsets[d]
+        x0, y0 = x + dx, y + dy
         objects, carried = self._in_sight(x0, y0, d)
         key = (x, y, d, carried, *objects)
         signature = self._signatures.get(key)

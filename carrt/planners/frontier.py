@@ -344,17 +344,16 @@ class Frontier:
                     if c != SKIP:
                         push(heaps[c], (pop(), pair | a))
                 return node
-            cum = prior.cumulative(node, state, iteration)
-            for a, c in pairs:
-                if c != SKIP:
-                    u = pop()
-                    p = cum[a] - (cum[a - 1] if a > 0 else 0.0)
-                    if p <= 0.0:
-                        key = 2.0
-                    else:
-                        # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                        key = -(log(p) - log(-log(u if u > 0.0 else 1e-300)))
-                    push(heaps[c], (key, pair | a))
+            pairs = [(a, c) for a, c in pairs if c != SKIP]
+            weights = prior.weights(node, state, iteration, [a for a, _ in pairs])
+            for (a, c), p in zip(pairs, weights, strict=True):
+                u = pop()
+                if p <= 0.0:
+                    key = 2.0
+                else:
+                    # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
+                    key = -(log(p) - log(-log(u if u > 0.0 else 1e-300)))
+                push(heaps[c], (key, pair | a))
             return node
 
         root = problem.start

@@ -60,6 +60,15 @@ class Prior:
         cum = self.cumulative(node, state, iteration)
         return bisect_right(cum, u * cum[-1])
 
+    def weights(
+        self, node: int | None, state: State | None, iteration: int, actions: Sequence[int]
+    ) -> list[float]:
+        """The weight of each of `actions` at the node: `cumulative` at it less `cumulative`
+        at the action before (their total is the cumulative's last, not 1). A prior may give
+        them without building the whole cumulative, as long as the numbers are the same."""
+        cum = self.cumulative(node, state, iteration)
+        return [cum[a] - (cum[a - 1] if a > 0 else 0.0) for a in actions]
+
     def stats(self) -> dict[str, Any]:
         """What the run's record gets from the prior (its extras), after the run."""
         return {}
@@ -119,6 +128,22 @@ class LaplaceSmoothing:
         scale = 1.0 + alpha * N_ACTIONS
         return [(c + alpha * (k + 1)) / scale for k, c in enumerate(raw_cum)]
 
+    def weights(
+        self, raw_cum: list[float], iteration: int, actions: Sequence[int]
+    ) -> list[float] | None:
+        """The smoothed probabilities of `actions` (None once the hand weights take over): each
+        the difference of two entries of `smooth`'s cumulative, computed as `smooth` computes
+        them, so that the numbers are the same without the other entries."""
+        alpha = self.alpha0 + self.rate * iteration
+        if self.cutoff is not None and alpha >= self.cutoff:
+            return None
+        scale = 1.0 + alpha * N_ACTIONS
+        out = []
+        for a in actions:
+            high = (raw_cum[a] + alpha * (a + 1)) / scale
+            out.append(high - (raw_cum[a - 1] + alpha * a) / scale if a > 0 else high - 0.0)
+        return out
+
     def draw(self, raw_cum: list[float], iteration: int, u: float) -> int | None:
         """The action u draws from the smoothed probabilities (None once the hand weights take
         over): the first k with raw_cum[k] + alpha (k + 1) > u (1 + alpha |A|), which is
@@ -152,6 +177,9 @@ class NoSmoothing:
 
     def smooth(self, raw_cum: list[float], iteration: int) -> list[float]:
         return raw_cum
+
+    def weights(self, raw_cum: list[float], iteration: int, actions: Sequence[int]) -> list[float]:
+        return [raw_cum[a] - (raw_cum[a - 1] if a > 0 else 0.0) for a in actions]
 
     def draw(self, raw_cum: list[float], iteration: int, u: float) -> int:
         return bisect_right(raw_cum, u * raw_cum[-1])
@@ -219,6 +247,17 @@ class ClonedPrior(Prior):
             return self.fallback.cumulative()
         smoothed = self.smoothing.smooth(self._raw_at(node, state), iteration)
         return self.fallback.cumulative() if smoothed is None else smoothed
+
+    def weights(
+        self, node: int | None, state: State, iteration: int, actions: Sequence[int]
+    ) -> list[float]:
+        """`Prior.weights`, from the smoothing's own (`LaplaceSmoothing.weights`): only the
+        entries asked for are computed (the sim must be at `state`)."""
+        if iteration < self._switch:
+            found = self.smoothing.weights(self._raw_at(node, state), iteration, actions)
+            if found is not None:
+                return found
+        return self.fallback.weights(node, state, iteration, actions)
 
     def draw(self, node: int | None, state: State, iteration: int, u: float) -> int:
         if iteration < self._switch:
