@@ -77,17 +77,19 @@ class _Objects:
         self.pickable = [obj.can_pickup() for obj in sim.objects]
         self._cache: dict[tuple[int, ...], tuple[dict[int, tuple[int, int]], int]] = {}
         self._context: dict[tuple[int, ...], tuple] = {}
-        self._info: dict[tuple[int, ...], tuple[dict[int, tuple[int, int]], int, int]] = {}
+        self._info: dict[tuple[int, ...], tuple] = {}
         self._numbers: dict[tuple, int] = {}  # context -> its number
 
-    def info(self, codes: tuple[int, ...]) -> tuple[dict[int, tuple[int, int]], int, int]:
-        """`of` and the number of `context`, in one look-up: what the search asks of every
-        state (equal contexts get equal numbers, which hash faster than the contexts)."""
+    def info(self, codes: tuple[int, ...]) -> tuple:
+        """`of`, the number of `context`, a dict for the caller's use with these codes (the
+        search keeps the cells around each position there) and the number of the codes, in
+        one look-up: what the search asks of every new state (numbers hash faster than the
+        tuples they stand for)."""
         known = self._info.get(codes)
         if known is None:
             context = self.context(codes)
             number = self._numbers.setdefault(context, len(self._numbers))
-            known = self._info[codes] = (*self.of(codes), number)
+            known = self._info[codes] = (*self.of(codes), number, {}, len(self._info))
         return known
 
     def context(self, codes: tuple[int, ...]) -> tuple:
@@ -198,6 +200,11 @@ class Frontier:
         parents: list[int] = []
         moves: list[int] = []
         node_of: dict = {}
+        # every node's state as a number, ((codes' number * height + y) * width + x) * 4 + d:
+        # what the turns ask of node_of, faster; and per node what its classes are made of
+        # (the cells around it, its context's number, the carried slot, its number less d, d)
+        numbers: set[int] = set()
+        facts: list[tuple] = []
         visited: set[tuple[int, int]] = found.seen
         wall: set[int] = set()  # cells that forward never entered with nothing on them
         # (x, y, context) visited, the context being what is carried and the doors' states (by
@@ -209,6 +216,7 @@ class Frontier:
         # is (its key, node * 8 + action): the same order as (key, node, action).
         heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []
+        gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
         # per cell index, the cell ahead in each direction: (x, y, index), None outside the grid
         ahead_of = [
@@ -229,15 +237,19 @@ class Frontier:
                 node = parents[node]
             return actions[::-1]
 
-        def look(x: int, y: int, d: int, on):
-            """The cell ahead facing d: (x, y, index, the object on it or None); None outside."""
-            cell = ahead_of[y * width + x][d]
-            if cell is None:
-                return None
-            return (*cell, on.get(cell[2]))
+        def around(x: int, y: int, on, known: dict) -> list:
+            """The four cells around (x, y), by direction, with these codes (`known`, from
+            `info`, keeps them): (x, y, index, the object on it or None) each, None outside."""
+            index = y * width + x
+            cells = known.get(index)
+            if cells is None:
+                cells = known[index] = [
+                    None if c is None else (*c, on.get(c[2])) for c in ahead_of[index]
+                ]
+            return cells
 
         def ahead_class(cell, ctx: int) -> int:
-            """The class of stepping forward onto `cell` (a `look`) in context `ctx`."""
+            """The class of stepping forward onto `cell` (from `around`) in context `ctx`."""
             if cell is None:
                 return SKIP
             fx, fy, index, obj = cell
@@ -252,7 +264,7 @@ class Frontier:
             return 4
 
         def interact_class(action: int, cell, carried: int) -> int:
-            """The class of toggle, pickup or drop onto `cell` (a `look`)."""
+            """The class of toggle, pickup or drop onto `cell` (from `around`)."""
             if cell is None:
                 return SKIP
             obj = cell[3]
@@ -266,7 +278,7 @@ class Frontier:
             return SKIP if carried < 0 or obj is not None or cell[2] in wall else 3
 
         def face_class(cell, ctx: int, carried: int) -> int:
-            """The best class of what can be done facing `cell` (a `look`)."""
+            """The best class of what can be done facing `cell` (from `around`)."""
             best = ahead_class(cell, ctx)
             if best > 2 and cell is not None:
                 if cell[3] is None:  # nothing there: only a drop
@@ -279,28 +291,23 @@ class Frontier:
                         best = c
             return best
 
-        def turn_class(action: int, state, on, carried: int, ctx: int, cells=None) -> int:
-            x, y, d, codes = state
+        def turn_class(action: int, d: int, base: int, carried: int, ctx: int, cells) -> int:
+            """The class of a turn from the state numbered base + d."""
             turned = (d - 1) & 3 if action == LEFT else (d + 1) & 3
-            if (x, y, turned, codes) in node_of:
+            if base + turned in numbers:  # the state it leads to is known
                 return SKIP
-            c = face_class(cells[turned] if cells else look(x, y, turned, on), ctx, carried)
+            c = face_class(cells[turned], ctx, carried)
             if c == 0:
                 return 1
-            if action == LEFT:
-                back = (d + 2) & 3
-                cell = cells[back] if cells else look(x, y, back, on)
-                if face_class(cell, ctx, carried) == 0:
-                    return 2
+            if action == LEFT and face_class(cells[(d + 2) & 3], ctx, carried) == 0:
+                return 2
             return c if c >= 2 else 2  # face_class gives 0, 2, 3, 4 or SKIP: never 1
 
         def classify(node: int, action: int) -> int:
-            state = states[node]
-            x, y, d, codes = state
-            on, carried, ctx = info(codes)
+            cells, ctx, carried, base, d = facts[node]
             if action == LEFT or action == RIGHT:
-                return turn_class(action, state, on, carried, ctx)
-            cell = look(x, y, d, on)
+                return turn_class(action, d, base, carried, ctx, cells)
+            cell = cells[d]
             if action == FORWARD:
                 return ahead_class(cell, ctx)
             return interact_class(action, cell, carried)
@@ -317,26 +324,31 @@ class Frontier:
             parents.append(parent)
             moves.append(action)
             x, y, d, codes = state
-            on, carried, ctx = info(codes)
+            on, carried, ctx, known, number = info(codes)
+            base = ((number * height + y) * width + x) * 4
+            numbers.add(base + d)
+            cells = around(x, y, on, known)
+            facts.append((cells, ctx, carried, base, d))
             seen_carried.add((x, y, ctx))
             if monitor is not None and monitor.check(state, iteration, lambda: path(node)):
                 bugs_found.append(iteration)  # every planted bug found
             if terminal:
                 return node
             # every action's class, the four cells around looked at once
-            around = ahead_of[y * width + x]
-            cells = [None if c is None else (*c, on.get(c[2])) for c in around]
             ahead = cells[d]
             pairs = [
                 (FORWARD, ahead_class(ahead, ctx)),
-                (LEFT, turn_class(LEFT, state, on, carried, ctx, cells)),
-                (RIGHT, turn_class(RIGHT, state, on, carried, ctx, cells)),
+                (LEFT, turn_class(LEFT, d, base, carried, ctx, cells)),
+                (RIGHT, turn_class(RIGHT, d, base, carried, ctx, cells)),
             ]
             if ahead is not None and (ahead[3] is not None or carried >= 0):
                 for a in (TOGGLE, PICKUP, DROP):
                     pairs.append((a, interact_class(a, ahead, carried)))
             if len(randoms) < len(ACTIONS):
-                randoms.extend(rng.random(4096).tolist())
+                drawn = rng.random(4096).tolist()
+                randoms.extend(drawn)
+                if prior is not None:  # each draw's log(-log u), for its Gumbel key
+                    gumbels.extend([log(-log(u if u > 0.0 else 1e-300)) for u in drawn])
             pop, push = randoms.pop, heapq.heappush
             pair = node << 3
             if prior is None:
@@ -346,14 +358,12 @@ class Frontier:
                 return node
             pairs = [(a, c) for a, c in pairs if c != SKIP]
             weights = prior.weights(node, state, iteration, [a for a, _ in pairs])
+            gumbel = gumbels.pop
             for (a, c), p in zip(pairs, weights, strict=True):
-                u = pop()
-                if p <= 0.0:
-                    key = 2.0
-                else:
-                    # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                    key = -(log(p) - log(-log(u if u > 0.0 else 1e-300)))
-                push(heaps[c], (key, pair | a))
+                pop()
+                g = gumbel()
+                # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
+                push(heaps[c], (2.0 if p <= 0.0 else -(log(p) - g), pair | a))
             return node
 
         root = problem.start
