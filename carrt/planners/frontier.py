@@ -357,13 +357,14 @@ class Frontier:
                         push(heaps[c], (pop(), pair | a))
                 return node
             pairs = [(a, c) for a, c in pairs if c != SKIP]
+            if not pairs:  # nothing to order: the prior is not asked
+                return node
             weights = prior.weights(node, state, iteration, [a for a, _ in pairs])
             gumbel = gumbels.pop
             for (a, c), p in zip(pairs, weights, strict=True):
                 pop()
-                g = gumbel()
                 # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                push(heaps[c], (2.0 if p <= 0.0 else -(log(p) - g), pair | a))
+                push(heaps[c], (2.0 if p <= 0.0 else -(log(p) - gumbel()), pair | a))
             return node
 
         root = problem.start
