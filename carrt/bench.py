@@ -137,6 +137,10 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     naive = NaiveRRT(weighted.prior.weights)
     seeds = (0, 1, 2)
     probs = {s: Problem.make(env_id, s) for s in seeds}
+    # as carrt.run does before its first run: what exists now (torch, the policies, the
+    # problems) out of the collector's sight, so that a full collection during a run walks
+    # what the run made, not the whole process
+    gc.freeze()
 
     # like for like: same expansions, so the ratio is the cost of an expansion
     like_iters = 3000
