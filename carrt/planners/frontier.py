@@ -359,7 +359,7 @@ class Frontier:
             pairs = [(a, c) for a, c in pairs if c != SKIP]
             if not pairs:  # nothing to order: the prior is not asked
                 return node
-            weights = prior.weights(node, state, iteration, [a for a, _ in pairs])
+            weights = prior.action_weights(node, state, iteration, [a for a, _ in pairs])
             gumbel = gumbels.pop
             for (a, c), p in zip(pairs, weights, strict=True):
                 pop()

@@ -60,7 +60,7 @@ class Prior:
         cum = self.cumulative(node, state, iteration)
         return bisect_right(cum, u * cum[-1])
 
-    def weights(
+    def action_weights(
         self, node: int | None, state: State | None, iteration: int, actions: Sequence[int]
     ) -> list[float]:
         """The weight of each of `actions` at the node: `cumulative` at it less `cumulative`
@@ -128,7 +128,7 @@ class LaplaceSmoothing:
         scale = 1.0 + alpha * N_ACTIONS
         return [(c + alpha * (k + 1)) / scale for k, c in enumerate(raw_cum)]
 
-    def weights(
+    def action_weights(
         self, raw_cum: list[float], iteration: int, actions: Sequence[int]
     ) -> list[float] | None:
         """The smoothed probabilities of `actions` (None once the hand weights take over): each
@@ -178,7 +178,9 @@ class NoSmoothing:
     def smooth(self, raw_cum: list[float], iteration: int) -> list[float]:
         return raw_cum
 
-    def weights(self, raw_cum: list[float], iteration: int, actions: Sequence[int]) -> list[float]:
+    def action_weights(
+        self, raw_cum: list[float], iteration: int, actions: Sequence[int]
+    ) -> list[float]:
         return [raw_cum[a] - (raw_cum[a - 1] if a > 0 else 0.0) for a in actions]
 
     def draw(self, raw_cum: list[float], iteration: int, u: float) -> int:
@@ -248,16 +250,16 @@ class ClonedPrior(Prior):
         smoothed = self.smoothing.smooth(self._raw_at(node, state), iteration)
         return self.fallback.cumulative() if smoothed is None else smoothed
 
-    def weights(
+    def action_weights(
         self, node: int | None, state: State, iteration: int, actions: Sequence[int]
     ) -> list[float]:
-        """`Prior.weights`, from the smoothing's own (`LaplaceSmoothing.weights`): only the
-        entries asked for are computed (the sim must be at `state`)."""
+        """`Prior.action_weights`, from the smoothing's own (`LaplaceSmoothing.action_weights`):
+        only the entries asked for are computed (the sim must be at `state`)."""
         if iteration < self._switch:
-            found = self.smoothing.weights(self._raw_at(node, state), iteration, actions)
+            found = self.smoothing.action_weights(self._raw_at(node, state), iteration, actions)
             if found is not None:
                 return found
-        return self.fallback.weights(node, state, iteration, actions)
+        return self.fallback.action_weights(node, state, iteration, actions)
 
     def draw(self, node: int | None, state: State, iteration: int, u: float) -> int:
         if iteration < self._switch:
