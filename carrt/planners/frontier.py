@@ -330,7 +330,8 @@ class Frontier:
             cells = around(x, y, on, known)
             facts.append((cells, ctx, carried, base, d))
             seen_carried.add((x, y, ctx))
-            if monitor is not None and monitor.check(state, iteration, lambda: path(node)):
+            # (node bound as a default: captured, it would be a cell made at every call)
+            if monitor is not None and monitor.check(state, iteration, lambda n=node: path(n)):
                 bugs_found.append(iteration)  # every planted bug found
             if terminal:
                 return node
@@ -356,15 +357,23 @@ class Frontier:
                     if c != SKIP:
                         push(heaps[c], (pop(), pair | a))
                 return node
-            pairs = [(a, c) for a, c in pairs if c != SKIP]
-            if not pairs:  # nothing to order: the prior is not asked
+            # (loops, not comprehensions or zip: each of those costs a call, at every node)
+            actions, classes = [], []
+            for a, c in pairs:
+                if c != SKIP:
+                    actions.append(a)
+                    classes.append(c)
+            if not actions:  # nothing to order: the prior is not asked
                 return node
-            weights = prior.action_weights(node, state, iteration, [a for a, _ in pairs])
+            weights = prior.action_weights(node, state, iteration, actions)
             gumbel = gumbels.pop
-            for (a, c), p in zip(pairs, weights, strict=True):
+            k = 0
+            for a in actions:
                 pop()
+                p = weights[k]
                 # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                push(heaps[c], (2.0 if p <= 0.0 else -(log(p) - gumbel()), pair | a))
+                push(heaps[classes[k]], (2.0 if p <= 0.0 else -(log(p) - gumbel()), pair | a))
+                k += 1
             return node
 
         root = problem.start
