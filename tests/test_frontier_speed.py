@@ -110,3 +110,14 @@ def test_a_views_signature_does_not_depend_on_what_the_view_met_before():
     for index in order[::-1]:
         sim.restore(states[index])
         assert warm.signature() == FirstPersonView(sim).signature()
+
+
+def test_numpys_uniform_draws_are_multiples_of_two_to_the_minus_53():
+    """What Frontier's integer heap entries rest on (carrt.planners.frontier.TWO_53): u * 2**53
+    is an integer, so that the integers order the pairs as the draws do."""
+    from carrt.planners.frontier import TWO_53
+
+    for seed in range(5):
+        for u in np.random.default_rng(seed).random(10_000).tolist():
+            scaled = u * TWO_53
+            assert scaled == int(scaled) and 0 <= int(scaled) < 1 << 53

@@ -65,6 +65,12 @@ from carrt.state import (
 ACTIONS = (FORWARD, LEFT, RIGHT, TOGGLE, PICKUP, DROP)
 SKIP = 99  # a class for pairs that can no longer change anything
 N_CLASSES = 5  # the classes 0-4 of the module's docstring
+# Without a prior, a pair's key is its uniform number u, which numpy draws as a multiple of
+# 2**-53: the heap holds u * 2**53 and the pair in one integer, compared faster than the tuple
+# (u, pair) and in the same order
+TWO_53 = float(1 << 53)
+PAIR_BITS = 40  # node * 8 + action below 2**40: the nodes of any budget
+PAIR_MASK = (1 << PAIR_BITS) - 1
 
 
 class _Objects:
@@ -213,7 +219,8 @@ class Frontier:
         seen_carried: set = set()
         # One heap per class: the smallest class's smallest pair is the same pair as the
         # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
-        # is (its key, node * 8 + action): the same order as (key, node, action).
+        # is (its key, node * 8 + action), the same order as (key, node, action); without a
+        # prior, the two in one integer (TWO_53).
         heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []
         gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
@@ -355,7 +362,8 @@ class Frontier:
             if prior is None:
                 for a, c in pairs:
                     if c != SKIP:
-                        push(heaps[c], (pop(), pair | a))
+                        # u is a multiple of 2**-53 (numpy's doubles): u * 2**53 exact
+                        push(heaps[c], int(pop() * TWO_53) << PAIR_BITS | pair | a)
                 return node
             # (loops, not comprehensions or zip: each of those costs a call, at every node)
             actions, classes = [], []
@@ -403,12 +411,13 @@ class Frontier:
             if c == N_CLASSES:
                 break  # no pair left that may change anything
             heap = heaps[c]
-            key, pair = heappop(heap)  # the most promising untried pair
+            entry = heappop(heap)  # the most promising untried pair
+            pair = entry & PAIR_MASK if prior is None else entry[1]
             node, action = pair >> 3, pair & 7
             now = classify(node, action)
             if now != c:  # it has become less promising since it was pushed
                 if now != SKIP:
-                    heappush(heaps[now], (key, pair))
+                    heappush(heaps[now], entry)
                 continue
             iteration += 1
             state = states[node]
