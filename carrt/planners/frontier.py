@@ -215,8 +215,9 @@ class Frontier:
         wall: set[int] = set()  # cells that forward never entered with nothing on them
         # (x, y, context) visited, the context being what is carried and the doors' states (by
         # its number, `_Objects.info`): a position is new again with a key in hand or a lock
-        # opened, not with a key dropped
-        seen_carried: set = set()
+        # opened, not with a key dropped. Each as the number y * width + x + context * n_cells.
+        seen_carried: set[int] = set()
+        n_cells = width * height
         # One heap per class: the smallest class's smallest pair is the same pair as the
         # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
         # is (its key, node * 8 + action), the same order as (key, node, action); without a
@@ -225,10 +226,11 @@ class Frontier:
         randoms: list[float] = []
         gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
-        # per cell index, the cell ahead in each direction: (x, y, index), None outside the grid
+        # per cell index, the cell ahead in each direction: ((x, y), index), None outside the
+        # grid (the position made once, for the look-ups in `visited`)
         ahead_of = [
             [
-                (x + DX[d], y + DY[d], (y + DY[d]) * width + x + DX[d])
+                ((x + DX[d], y + DY[d]), (y + DY[d]) * width + x + DX[d])
                 if 0 <= x + DX[d] < width and 0 <= y + DY[d] < height
                 else None
                 for d in range(4)
@@ -246,27 +248,27 @@ class Frontier:
 
         def around(x: int, y: int, on, known: dict) -> list:
             """The four cells around (x, y), by direction, with these codes (`known`, from
-            `info`, keeps them): (x, y, index, the object on it or None) each, None outside."""
+            `info`, keeps them): ((x, y), index, the object on it or None) each, None outside."""
             index = y * width + x
             cells = known.get(index)
             if cells is None:
-                cells = known[index] = [
-                    None if c is None else (*c, on.get(c[2])) for c in ahead_of[index]
-                ]
+                cells = known[index] = []
+                for c in ahead_of[index]:  # (a loop: a comprehension would capture `on`)
+                    cells.append(None if c is None else (c[0], c[1], on.get(c[1])))
             return cells
 
         def ahead_class(cell, ctx: int) -> int:
             """The class of stepping forward onto `cell` (from `around`) in context `ctx`."""
             if cell is None:
                 return SKIP
-            fx, fy, index, obj = cell
+            at, index, obj = cell
             if index in wall:
                 return SKIP
             if obj is not None and not (door[obj[0]] and obj[1] == 0):
                 return SKIP  # a closed door or an object: forward cannot enter
-            if (fx, fy) not in visited:
+            if at not in visited:
                 return 0
-            if (fx, fy, ctx) not in seen_carried:
+            if index + ctx * n_cells not in seen_carried:
                 return 3
             return 4
 
@@ -274,7 +276,7 @@ class Frontier:
             """The class of toggle, pickup or drop onto `cell` (from `around`)."""
             if cell is None:
                 return SKIP
-            obj = cell[3]
+            obj = cell[2]
             if action == TOGGLE:
                 if obj is None:
                     return SKIP
@@ -282,14 +284,14 @@ class Frontier:
             if action == PICKUP:
                 return 2 if obj is not None and carried < 0 and pickable[obj[0]] else SKIP
             # DROP
-            return SKIP if carried < 0 or obj is not None or cell[2] in wall else 3
+            return SKIP if carried < 0 or obj is not None or cell[1] in wall else 3
 
         def face_class(cell, ctx: int, carried: int) -> int:
             """The best class of what can be done facing `cell` (from `around`)."""
             best = ahead_class(cell, ctx)
             if best > 2 and cell is not None:
-                if cell[3] is None:  # nothing there: only a drop
-                    if carried >= 0 and cell[2] not in wall:
+                if cell[2] is None:  # nothing there: only a drop
+                    if carried >= 0 and cell[1] not in wall:
                         return 3
                     return best
                 for action in (TOGGLE, PICKUP):
@@ -336,7 +338,7 @@ class Frontier:
             numbers.add(base + d)
             cells = around(x, y, on, known)
             facts.append((cells, ctx, carried, base, d))
-            seen_carried.add((x, y, ctx))
+            seen_carried.add(y * width + x + ctx * n_cells)
             # (node bound as a default: captured, it would be a cell made at every call)
             if monitor is not None and monitor.check(state, iteration, lambda n=node: path(n)):
                 bugs_found.append(iteration)  # every planted bug found
@@ -349,7 +351,7 @@ class Frontier:
                 (LEFT, turn_class(LEFT, d, base, carried, ctx, cells)),
                 (RIGHT, turn_class(RIGHT, d, base, carried, ctx, cells)),
             ]
-            if ahead is not None and (ahead[3] is not None or carried >= 0):
+            if ahead is not None and (ahead[2] is not None or carried >= 0):
                 for a in (TOGGLE, PICKUP, DROP):
                     pairs.append((a, interact_class(a, ahead, carried)))
             if len(randoms) < len(ACTIONS):
