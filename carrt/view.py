@@ -36,7 +36,7 @@ from minigrid.core.grid import Grid
 from minigrid.core.world_object import Wall, WorldObj
 
 from carrt.objects import BoundedGrid, decode_full, draw_tile, encode_full
-from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK
+from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, State
 
 if TYPE_CHECKING:  # the Simulator builds its view: an import at run time would be a cycle
     from carrt.sim import Simulator
@@ -212,11 +212,12 @@ class FirstPersonView:
                 carried = kind_color[slot] | (code & STATE_MASK)
         return placed, carried
 
-    def _in_sight(self, x0: int, y0: int, d: int) -> tuple[list[tuple[int, int]], int | None]:
-        """The mutable objects in the window whose top-left cell is (x0, y0), facing d: each
-        one's place in the image's order and packed encoding; and the carried object's packed
-        encoding (None when the hands are empty)."""
-        codes = self.sim.codes
+    def _in_sight(
+        self, x0: int, y0: int, d: int, codes: tuple[int, ...]
+    ) -> tuple[list[tuple[int, int]], int | None]:
+        """The mutable objects (of these codes) in the window whose top-left cell is (x0, y0),
+        facing d: each one's place in the image's order and packed encoding; and the carried
+        object's packed encoding (None when the hands are empty)."""
         found = self._placed.get(codes)
         if found is None:
             found = self._placed[codes] = self._place(codes)
@@ -264,18 +265,21 @@ class FirstPersonView:
         seen[self._agent_cell] = agent_kind(carried)
         return seen
 
-    def signature(self) -> bytes:
+    def signature(self, state: State | None = None) -> bytes:
         """The view's tile kinds in the image's order, as bytes: equal signatures give equal
         images, on any map, and different ones different images (what `gen_obs_grid` gives:
-        the rotated window, occluded cells emptied, the carried object at the agent's cell)."""
+        the rotated window, occluded cells emptied, the carried object at the agent's cell).
+
+        Of the Simulator's current state, or of `state`, a state of this map, wherever the
+        Simulator stands: a view is a function of the state and the map's static part alone."""
         # What decides the window on this map: where the agent stands and faces, and which
         # objects are in the window or in its hands, each where it is and in what state.
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
-        x, y, d = self.sim.agent
+        x, y, d, codes = self.sim.snapshot() if state is None else state
         dx, dy = self._corner_offsets[d]
         x0, y0 = x + dx, y + dy
-        objects, carried = self._in_sight(x0, y0, d)
+        objects, carried = self._in_sight(x0, y0, d, codes)
         key = (x, y, d, carried, *objects)
         signature = self._signatures.get(key)
         if signature is None:

@@ -1,6 +1,6 @@
 """The shortcuts behind Frontier's and CA-Frontier's speed give the numbers of the long way:
-a prior's weights for some actions without its whole cumulative, and a view's signature from
-the per-codes table of its objects."""
+a prior's weights for some actions without its whole cumulative, a view's signature from the
+per-codes table of its objects (and from a state the Simulator is not at), integer heap keys."""
 
 from __future__ import annotations
 
@@ -110,6 +110,14 @@ def test_a_views_signature_does_not_depend_on_what_the_view_met_before():
     for index in order[::-1]:
         sim.restore(states[index])
         assert warm.signature() == FirstPersonView(sim).signature()
+    # a state's signature given the state, wherever the Simulator stands
+    sim.restore(problem.start)
+    for index in order[:500]:
+        state = states[index]
+        got = warm.signature(state)
+        sim.restore(state)
+        assert got == FirstPersonView(sim).signature()
+        sim.restore(states[order[0]])
 
 
 def test_numpys_uniform_draws_are_multiples_of_two_to_the_minus_53():

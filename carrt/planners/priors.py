@@ -205,7 +205,8 @@ class ClonedPrior(Prior):
         self._switch = smoothing.switch_at()
 
     def start(self, problem: Problem) -> None:
-        self._signature = problem.sim.fpv.signature  # = sim.view_signature, one call fewer
+        # = sim.view_signature, one call fewer, and given the state: no reading it back
+        self._signature = problem.sim.fpv.signature
         self._node: dict[int, list[float]] = {}
         self._view: dict[bytes, list[float]] = {}
         self.hits = self.shared_hits = self.misses = 0
@@ -213,7 +214,7 @@ class ClonedPrior(Prior):
 
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
-        signature = self._signature()
+        signature = self._signature(state)
         cum = self._view.get(signature)
         if cum is None:
             cum = self.policy.cache.get(signature)
