@@ -129,3 +129,26 @@ def test_numpys_uniform_draws_are_multiples_of_two_to_the_minus_53():
         for u in np.random.default_rng(seed).random(10_000).tolist():
             scaled = u * TWO_53
             assert scaled == int(scaled) and 0 <= int(scaled) < 1 << 53
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    a=st.floats(allow_nan=False),
+    b=st.floats(allow_nan=False),
+)
+def test_ordered_integers_order_as_their_floats(a, b):
+    """What Frontier's integer heap entries with a prior rest on (frontier.ordered)."""
+    from carrt.planners.frontier import ordered
+
+    assert (ordered(a) < ordered(b)) == (a < b)
+    assert (ordered(a) == ordered(b)) == (a == b)
+
+
+def test_ordered_integers_on_the_edges():
+    from carrt.planners.frontier import ordered
+
+    edges = [-np.inf, -1e300, -2.0, -1.0, -5e-324, -0.0, 0.0, 5e-324, 1e-300, 1.0, 2.0, np.inf]
+    got = [ordered(x) for x in edges]
+    assert got == sorted(got)
+    assert ordered(-0.0) == ordered(0.0)
+    assert len(set(got)) == len(edges) - 1  # every float apart, but the two zeros

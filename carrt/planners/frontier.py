@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -71,6 +72,19 @@ N_CLASSES = 5  # the classes 0-4 of the module's docstring
 TWO_53 = float(1 << 53)
 PAIR_BITS = 40  # node * 8 + action below 2**40: the nodes of any budget
 PAIR_MASK = (1 << PAIR_BITS) - 1
+# With a prior, the key is a float (a Gumbel key): its bits as a signed integer, negatives
+# mirrored, order as the floats do (`ordered`), and the heap holds them and the pair in one
+# integer too
+_PACK_DOUBLE = struct.Struct("<d").pack
+_UNPACK_INT64 = struct.Struct("<q").unpack
+_MAGNITUDE = (1 << 63) - 1
+
+
+def ordered(x: float) -> int:
+    """An integer for the float x (not nan) in the floats' order: a < b if and only if
+    ordered(a) < ordered(b), and 0.0 and -0.0 alike, as they compare."""
+    bits = _UNPACK_INT64(_PACK_DOUBLE(x))[0]
+    return bits if bits >= 0 else -(bits & _MAGNITUDE)
 
 
 class _Objects:
@@ -220,8 +234,8 @@ class Frontier:
         n_cells = width * height
         # One heap per class: the smallest class's smallest pair is the same pair as the
         # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
-        # is (its key, node * 8 + action), the same order as (key, node, action); without a
-        # prior, the two in one integer (TWO_53).
+        # is (its key, node * 8 + action), the same order as (key, node, action), as one
+        # integer (TWO_53, `ordered`).
         heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []
         gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
@@ -322,6 +336,7 @@ class Frontier:
             return interact_class(action, cell, carried)
 
         log = math.log
+        pack_double, unpack_int64 = _PACK_DOUBLE, _UNPACK_INT64
 
         def add(state, parent: int, action: int, terminal: bool, iteration: int) -> int | None:
             """A new state joins (the sim stands at it); its pairs are pushed."""
@@ -382,7 +397,10 @@ class Frontier:
                 pop()
                 p = weights[k]
                 # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                push(heaps[classes[k]], (2.0 if p <= 0.0 else -(log(p) - gumbel()), pair | a))
+                key = 2.0 if p <= 0.0 else -(log(p) - gumbel())
+                bits = unpack_int64(pack_double(key))[0]  # `ordered(key)`, inline
+                bits = bits if bits >= 0 else -(bits & _MAGNITUDE)
+                push(heaps[classes[k]], bits << PAIR_BITS | pair | a)
                 k += 1
             return node
 
@@ -414,7 +432,7 @@ class Frontier:
                 break  # no pair left that may change anything
             heap = heaps[c]
             entry = heappop(heap)  # the most promising untried pair
-            pair = entry & PAIR_MASK if prior is None else entry[1]
+            pair = entry & PAIR_MASK
             node, action = pair >> 3, pair & 7
             now = classify(node, action)
             if now != c:  # it has become less promising since it was pushed
