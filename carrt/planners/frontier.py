@@ -260,15 +260,17 @@ class Frontier:
                 node = parents[node]
             return actions[::-1]
 
-        def around(x: int, y: int, on, known: dict) -> list:
+        def around(x: int, y: int, on, known: dict) -> tuple:
             """The four cells around (x, y), by direction, with these codes (`known`, from
             `info`, keeps them): ((x, y), index, the object on it or None) each, None outside."""
             index = y * width + x
             cells = known.get(index)
             if cells is None:
-                cells = known[index] = []
+                found = []
                 for c in ahead_of[index]:  # (a loop: a comprehension would capture `on`)
-                    cells.append(None if c is None else (c[0], c[1], on.get(c[1])))
+                    found.append(None if c is None else (c[0], c[1], on.get(c[1])))
+                # a tuple, as is each node's record of it: the collector can leave both be
+                cells = known[index] = tuple(found)
             return cells
 
         def ahead_class(cell, ctx: int) -> int:
