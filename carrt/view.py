@@ -36,7 +36,7 @@ from minigrid.core.grid import Grid
 from minigrid.core.world_object import Wall, WorldObj
 
 from carrt.objects import BoundedGrid, decode_full, draw_tile, encode_full
-from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK
+from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, State
 
 if TYPE_CHECKING:  # the Simulator builds its view: an import at run time would be a cycle
     from carrt.sim import Simulator
@@ -179,6 +179,11 @@ class FirstPersonView:
         # a mutable object's packed encoding -> its kind and whether the agent sees behind it
         self._objects: dict[int, tuple[int, int]] = {}
         self._signatures: dict[tuple, bytes] = {}  # what decides the window -> signature
+        # per direction, the window's top-left cell less the agent's (`_corner`)
+        self._corner_offsets = [self._corner(0, 0, d) for d in range(4)]
+        # the state's codes -> its objects on the grid, (x, y, packed encoding) each, and the
+        # carried one's packed encoding (None for empty hands): what `_in_sight` reads of them
+        self._placed: dict[tuple[int, ...], tuple[list[tuple[int, int, int]], int | None]] = {}
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -193,21 +198,36 @@ class FirstPersonView:
             return x - size + 1, y - size // 2
         return x - size // 2, y - size + 1
 
-    def _in_sight(self, x0: int, y0: int, d: int) -> tuple[list[tuple[int, int]], int | None]:
-        """The mutable objects in the window whose top-left cell is (x0, y0), facing d: each
-        one's place in the image's order and packed encoding; and the carried object's packed
-        encoding (None when the hands are empty)."""
-        size, width, place = self.size, self.sim.width, self._rotated[d]
-        kind_color = self._kind_color
-        seen, carried = [], None
-        for slot, code in enumerate(self.sim.codes):
+    def _place(self, codes: tuple[int, ...]) -> tuple[list[tuple[int, int, int]], int | None]:
+        """The objects on the grid, (x, y, packed encoding) each, and the carried object's
+        packed encoding (None when the hands are empty), of the state's codes."""
+        width, kind_color = self.sim.width, self._kind_color
+        placed, carried = [], None
+        for slot, code in enumerate(codes):
             loc = code >> STATE_BITS
             if loc >= LOC_GRID:
-                u, v = (loc - LOC_GRID) % width - x0, (loc - LOC_GRID) // width - y0
-                if 0 <= u < size and 0 <= v < size:
-                    seen.append((place[u * size + v], kind_color[slot] | (code & STATE_MASK)))
+                x, y = (loc - LOC_GRID) % width, (loc - LOC_GRID) // width
+                placed.append((x, y, kind_color[slot] | (code & STATE_MASK)))
             elif loc == LOC_CARRIED:
                 carried = kind_color[slot] | (code & STATE_MASK)
+        return placed, carried
+
+    def _in_sight(
+        self, x0: int, y0: int, d: int, codes: tuple[int, ...]
+    ) -> tuple[list[tuple[int, int]], int | None]:
+        """The mutable objects (of these codes) in the window whose top-left cell is (x0, y0),
+        facing d: each one's place in the image's order and packed encoding; and the carried
+        object's packed encoding (None when the hands are empty)."""
+        found = self._placed.get(codes)
+        if found is None:
+            found = self._placed[codes] = self._place(codes)
+        placed, carried = found
+        size, place = self.size, self._rotated[d]
+        seen = []
+        for x, y, packed in placed:
+            u, v = x - x0, y - y0
+            if 0 <= u < size and 0 <= v < size:
+                seen.append((place[u * size + v], packed))
         return seen, carried
 
     def window(self, x0: int, y0: int, d: int, objects: list[tuple[int, int]]) -> np.ndarray:
@@ -245,17 +265,21 @@ class FirstPersonView:
         seen[self._agent_cell] = agent_kind(carried)
         return seen
 
-    def signature(self) -> bytes:
+    def signature(self, state: State | None = None) -> bytes:
         """The view's tile kinds in the image's order, as bytes: equal signatures give equal
         images, on any map, and different ones different images (what `gen_obs_grid` gives:
-        the rotated window, occluded cells emptied, the carried object at the agent's cell)."""
+        the rotated window, occluded cells emptied, the carried object at the agent's cell).
+
+        Of the Simulator's current state, or of `state`, a state of this map, wherever the
+        Simulator stands: a view is a function of the state and the map's static part alone."""
         # What decides the window on this map: where the agent stands and faces, and which
         # objects are in the window or in its hands, each where it is and in what state.
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
-        x, y, d = self.sim.agent
-        x0, y0 = self._corner(x, y, d)
-        objects, carried = self._in_sight(x0, y0, d)
+        x, y, d, codes = self.sim.snapshot() if state is None else state
+        dx, dy = self._corner_offsets[d]
+        x0, y0 = x + dx, y + dy
+        objects, carried = self._in_sight(x0, y0, d, codes)
         key = (x, y, d, carried, *objects)
         signature = self._signatures.get(key)
         if signature is None:

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -64,6 +65,26 @@ from carrt.state import (
 # the actions that may change a state, in the order they are pushed
 ACTIONS = (FORWARD, LEFT, RIGHT, TOGGLE, PICKUP, DROP)
 SKIP = 99  # a class for pairs that can no longer change anything
+N_CLASSES = 5  # the classes 0-4 of the module's docstring
+# Without a prior, a pair's key is its uniform number u, which numpy draws as a multiple of
+# 2**-53: the heap holds u * 2**53 and the pair in one integer, compared faster than the tuple
+# (u, pair) and in the same order
+TWO_53 = float(1 << 53)
+PAIR_BITS = 40  # node * 8 + action below 2**40: the nodes of any budget
+PAIR_MASK = (1 << PAIR_BITS) - 1
+# With a prior, the key is a float (a Gumbel key): its bits as a signed integer, negatives
+# mirrored, order as the floats do (`ordered`), and the heap holds them and the pair in one
+# integer too
+_PACK_DOUBLE = struct.Struct("<d").pack
+_UNPACK_INT64 = struct.Struct("<q").unpack
+_MAGNITUDE = (1 << 63) - 1
+
+
+def ordered(x: float) -> int:
+    """An integer for the float x (not nan) in the floats' order: a < b if and only if
+    ordered(a) < ordered(b), and 0.0 and -0.0 alike, as they compare."""
+    bits = _UNPACK_INT64(_PACK_DOUBLE(x))[0]
+    return bits if bits >= 0 else -(bits & _MAGNITUDE)
 
 
 class _Objects:
@@ -76,6 +97,20 @@ class _Objects:
         self.pickable = [obj.can_pickup() for obj in sim.objects]
         self._cache: dict[tuple[int, ...], tuple[dict[int, tuple[int, int]], int]] = {}
         self._context: dict[tuple[int, ...], tuple] = {}
+        self._info: dict[tuple[int, ...], tuple] = {}
+        self._numbers: dict[tuple, int] = {}  # context -> its number
+
+    def info(self, codes: tuple[int, ...]) -> tuple:
+        """`of`, the number of `context`, a dict for the caller's use with these codes (the
+        search keeps the cells around each position there) and the number of the codes, in
+        one look-up: what the search asks of every new state (numbers hash faster than the
+        tuples they stand for)."""
+        known = self._info.get(codes)
+        if known is None:
+            context = self.context(codes)
+            number = self._numbers.setdefault(context, len(self._numbers))
+            known = self._info[codes] = (*self.of(codes), number, {}, len(self._info))
+        return known
 
     def context(self, codes: tuple[int, ...]) -> tuple:
         """What is carried and the doors' codes: the state beyond where the agent stands that
@@ -176,8 +211,7 @@ class Frontier:
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
         objects = _Objects(problem)
-        of, door, pickable = objects.of, objects.door, objects.pickable
-        context = objects.context
+        of, info, door, pickable = objects.of, objects.info, objects.door, objects.pickable
         prior = self.prior
         if prior is not None:
             prior.start(problem)
@@ -186,14 +220,38 @@ class Frontier:
         parents: list[int] = []
         moves: list[int] = []
         node_of: dict = {}
+        # every node's state as a number, ((codes' number * height + y) * width + x) * 4 + d:
+        # what the turns ask of node_of, faster; and per node what its classes are made of
+        # (the cells around it, its context's number, the carried slot, its number less d, d)
+        numbers: set[int] = set()
+        facts: list[tuple] = []
         visited: set[tuple[int, int]] = found.seen
         wall: set[int] = set()  # cells that forward never entered with nothing on them
-        # (x, y, context) visited, the context being what is carried and the doors' states: a
-        # position is new again with a key in hand or a lock opened, not with a key dropped
-        seen_carried: set = set()
-        heap: list = []
+        # (x, y, context) visited, the context being what is carried and the doors' states (by
+        # its number, `_Objects.info`): a position is new again with a key in hand or a lock
+        # opened, not with a key dropped. Each as the number y * width + x + context * n_cells.
+        seen_carried: set[int] = set()
+        n_cells = width * height
+        # One heap per class: the smallest class's smallest pair is the same pair as the
+        # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
+        # is (its key, node * 8 + action), the same order as (key, node, action), as one
+        # integer (TWO_53, `ordered`).
+        heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []
+        gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
+        # per cell index, the cell ahead in each direction: ((x, y), index), None outside the
+        # grid (the position made once, for the look-ups in `visited`)
+        ahead_of = [
+            [
+                ((x + DX[d], y + DY[d]), (y + DY[d]) * width + x + DX[d])
+                if 0 <= x + DX[d] < width and 0 <= y + DY[d] < height
+                else None
+                for d in range(4)
+            ]
+            for y in range(height)
+            for x in range(width)
+        ]
 
         def path(node: int) -> list[int]:
             actions = []
@@ -202,34 +260,39 @@ class Frontier:
                 node = parents[node]
             return actions[::-1]
 
-        def look(x: int, y: int, d: int, on):
-            """The cell ahead facing d: (x, y, index, the object on it or None); None outside."""
-            fx, fy = x + DX[d], y + DY[d]
-            if not (0 <= fx < width and 0 <= fy < height):
-                return None
-            index = fy * width + fx
-            return fx, fy, index, on.get(index)
+        def around(x: int, y: int, on, known: dict) -> tuple:
+            """The four cells around (x, y), by direction, with these codes (`known`, from
+            `info`, keeps them): ((x, y), index, the object on it or None) each, None outside."""
+            index = y * width + x
+            cells = known.get(index)
+            if cells is None:
+                found = []
+                for c in ahead_of[index]:  # (a loop: a comprehension would capture `on`)
+                    found.append(None if c is None else (c[0], c[1], on.get(c[1])))
+                # a tuple, as is each node's record of it: the collector can leave both be
+                cells = known[index] = tuple(found)
+            return cells
 
-        def ahead_class(cell, codes) -> int:
-            """The class of stepping forward onto `cell` (a `look`)."""
+        def ahead_class(cell, ctx: int) -> int:
+            """The class of stepping forward onto `cell` (from `around`) in context `ctx`."""
             if cell is None:
                 return SKIP
-            fx, fy, index, obj = cell
+            at, index, obj = cell
             if index in wall:
                 return SKIP
             if obj is not None and not (door[obj[0]] and obj[1] == 0):
                 return SKIP  # a closed door or an object: forward cannot enter
-            if (fx, fy) not in visited:
+            if at not in visited:
                 return 0
-            if (fx, fy, context(codes)) not in seen_carried:
+            if index + ctx * n_cells not in seen_carried:
                 return 3
             return 4
 
         def interact_class(action: int, cell, carried: int) -> int:
-            """The class of toggle, pickup or drop onto `cell` (a `look`)."""
+            """The class of toggle, pickup or drop onto `cell` (from `around`)."""
             if cell is None:
                 return SKIP
-            obj = cell[3]
+            obj = cell[2]
             if action == TOGGLE:
                 if obj is None:
                     return SKIP
@@ -237,69 +300,45 @@ class Frontier:
             if action == PICKUP:
                 return 2 if obj is not None and carried < 0 and pickable[obj[0]] else SKIP
             # DROP
-            return SKIP if carried < 0 or obj is not None or cell[2] in wall else 3
+            return SKIP if carried < 0 or obj is not None or cell[1] in wall else 3
 
-        def face_class(cell, codes, carried: int) -> int:
-            """The best class of what can be done facing `cell` (a `look`)."""
-            best = ahead_class(cell, codes)
+        def face_class(cell, ctx: int, carried: int) -> int:
+            """The best class of what can be done facing `cell` (from `around`)."""
+            best = ahead_class(cell, ctx)
             if best > 2 and cell is not None:
-                if cell[3] is None:  # nothing there: only a drop
-                    if carried >= 0 and cell[2] not in wall:
+                if cell[2] is None:  # nothing there: only a drop
+                    if carried >= 0 and cell[1] not in wall:
                         return 3
                     return best
                 for action in (TOGGLE, PICKUP):
-                    best = min(best, interact_class(action, cell, carried))
+                    c = interact_class(action, cell, carried)
+                    if c < best:
+                        best = c
             return best
 
-        def turn_class(action: int, state, on, carried: int, cells=None) -> int:
-            x, y, d, codes = state
+        def turn_class(action: int, d: int, base: int, carried: int, ctx: int, cells) -> int:
+            """The class of a turn from the state numbered base + d."""
             turned = (d - 1) & 3 if action == LEFT else (d + 1) & 3
-            if (x, y, turned, codes) in node_of:
+            if base + turned in numbers:  # the state it leads to is known
                 return SKIP
-            c = face_class(cells[turned] if cells else look(x, y, turned, on), codes, carried)
+            c = face_class(cells[turned], ctx, carried)
             if c == 0:
                 return 1
-            if action == LEFT:
-                back = (d + 2) & 3
-                if face_class(cells[back] if cells else look(x, y, back, on), codes, carried) == 0:
-                    return 2
-            return c if c == SKIP else max(c, 2)
+            if action == LEFT and face_class(cells[(d + 2) & 3], ctx, carried) == 0:
+                return 2
+            return c if c >= 2 else 2  # face_class gives 0, 2, 3, 4 or SKIP: never 1
 
         def classify(node: int, action: int) -> int:
-            state = states[node]
-            x, y, d, codes = state
-            on, carried = of(codes)
+            cells, ctx, carried, base, d = facts[node]
             if action == LEFT or action == RIGHT:
-                return turn_class(action, state, on, carried)
-            cell = look(x, y, d, on)
+                return turn_class(action, d, base, carried, ctx, cells)
+            cell = cells[d]
             if action == FORWARD:
-                return ahead_class(cell, codes)
+                return ahead_class(cell, ctx)
             return interact_class(action, cell, carried)
 
-        def classify_all(state):
-            """Every action's class at a new node: the four cells around looked at once."""
-            x, y, d, codes = state
-            on, carried = of(codes)
-            cells = [look(x, y, k, on) for k in range(4)]
-            ahead = cells[d]
-            yield FORWARD, ahead_class(ahead, codes)
-            yield LEFT, turn_class(LEFT, state, on, carried, cells)
-            yield RIGHT, turn_class(RIGHT, state, on, carried, cells)
-            if ahead is not None and (ahead[3] is not None or carried >= 0):
-                for action in (TOGGLE, PICKUP, DROP):
-                    yield action, interact_class(action, ahead, carried)
-
-        def tiebreak(node: int, action: int, u: float) -> float:
-            if prior is None:
-                return u
-            cum = weights_of[node]
-            p = cum[action] - (cum[action - 1] if action > 0 else 0.0)
-            if p <= 0.0:
-                return 2.0
-            # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-            return -(math.log(p) - math.log(-math.log(u if u > 0.0 else 1e-300)))
-
-        weights_of: dict[int, list[float]] = {}
+        log = math.log
+        pack_double, unpack_int64 = _PACK_DOUBLE, _UNPACK_INT64
 
         def add(state, parent: int, action: int, terminal: bool, iteration: int) -> int | None:
             """A new state joins (the sim stands at it); its pairs are pushed."""
@@ -310,20 +349,61 @@ class Frontier:
             states.append(state)
             parents.append(parent)
             moves.append(action)
-            seen_carried.add((state[0], state[1], context(state[3])))
-            if monitor is not None and monitor.check(state, iteration, lambda: path(node)):
+            x, y, d, codes = state
+            on, carried, ctx, known, number = info(codes)
+            base = ((number * height + y) * width + x) * 4
+            numbers.add(base + d)
+            cells = around(x, y, on, known)
+            facts.append((cells, ctx, carried, base, d))
+            seen_carried.add(y * width + x + ctx * n_cells)
+            # (node bound as a default: captured, it would be a cell made at every call)
+            if monitor is not None and monitor.check(state, iteration, lambda n=node: path(n)):
                 bugs_found.append(iteration)  # every planted bug found
             if terminal:
                 return node
-            if prior is not None:
-                weights_of[node] = prior.cumulative(node, state, iteration)
+            # every action's class, the four cells around looked at once
+            ahead = cells[d]
+            pairs = [
+                (FORWARD, ahead_class(ahead, ctx)),
+                (LEFT, turn_class(LEFT, d, base, carried, ctx, cells)),
+                (RIGHT, turn_class(RIGHT, d, base, carried, ctx, cells)),
+            ]
+            if ahead is not None and (ahead[2] is not None or carried >= 0):
+                for a in (TOGGLE, PICKUP, DROP):
+                    pairs.append((a, interact_class(a, ahead, carried)))
             if len(randoms) < len(ACTIONS):
-                randoms.extend(rng.random(4096).tolist())
-            push = heapq.heappush
-            for action, c in classify_all(state):
+                drawn = rng.random(4096).tolist()
+                randoms.extend(drawn)
+                if prior is not None:  # each draw's log(-log u), for its Gumbel key
+                    gumbels.extend([log(-log(u if u > 0.0 else 1e-300)) for u in drawn])
+            pop, push = randoms.pop, heapq.heappush
+            pair = node << 3
+            if prior is None:
+                for a, c in pairs:
+                    if c != SKIP:
+                        # u is a multiple of 2**-53 (numpy's doubles): u * 2**53 exact
+                        push(heaps[c], int(pop() * TWO_53) << PAIR_BITS | pair | a)
+                return node
+            # (loops, not comprehensions or zip: each of those costs a call, at every node)
+            actions, classes = [], []
+            for a, c in pairs:
                 if c != SKIP:
-                    u = randoms.pop()
-                    push(heap, (c, u if prior is None else tiebreak(node, action, u), node, action))
+                    actions.append(a)
+                    classes.append(c)
+            if not actions:  # nothing to order: the prior is not asked
+                return node
+            weights = prior.action_weights(node, state, iteration, actions)
+            gumbel = gumbels.pop
+            k = 0
+            for a in actions:
+                pop()
+                p = weights[k]
+                # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
+                key = 2.0 if p <= 0.0 else -(log(p) - gumbel())
+                bits = unpack_int64(pack_double(key))[0]  # `ordered(key)`, inline
+                bits = bits if bits >= 0 else -(bits & _MAGNITUDE)
+                push(heaps[classes[k]], bits << PAIR_BITS | pair | a)
+                k += 1
             return node
 
         root = problem.start
@@ -345,12 +425,21 @@ class Frontier:
             done = stop_at_saturation and bool(bugs_found)
         heappop, heappush = heapq.heappop, heapq.heappush
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot
-        while not done and iteration < budget and heap:
-            c, key, node, action = heappop(heap)  # the most promising untried pair
+        record = found.record
+        while not done and iteration < budget:
+            c = 0
+            while c < N_CLASSES and not heaps[c]:
+                c += 1
+            if c == N_CLASSES:
+                break  # no pair left that may change anything
+            heap = heaps[c]
+            entry = heappop(heap)  # the most promising untried pair
+            pair = entry & PAIR_MASK
+            node, action = pair >> 3, pair & 7
             now = classify(node, action)
             if now != c:  # it has become less promising since it was pushed
                 if now != SKIP:
-                    heappush(heap, (now, key, node, action))
+                    heappush(heaps[now], entry)
                 continue
             iteration += 1
             state = states[node]
@@ -373,7 +462,7 @@ class Frontier:
                 continue
             new = add(child, node, action, terminal, iteration)
             if new is not None:
-                if found.record((child[0], child[1]), iteration) and stop_saturated:
+                if record((child[0], child[1]), iteration) and stop_saturated:
                     done = True
                 if bugs_found and stop_at_saturation:
                     done = True
