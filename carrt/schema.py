@@ -206,6 +206,7 @@ class CAFrontierConfig:
     rollout_prior: str = MISSING
     rollouts: int = MISSING
     rollout_steps: int = MISSING
+    noops: str = MISSING  # auto | never | probe
 
 
 @dataclass
@@ -222,6 +223,7 @@ class FrontierConfig:
 
     _target_: str = MISSING
     name: str = MISSING
+    noops: str = MISSING  # auto | never | probe
 
 
 SCHEMAS = {

@@ -15,7 +15,7 @@ from helpers import ALL_ACTIONS, WALK, bfs, explorer_actions, full_state
 
 from carrt import bugs, records
 from carrt.bugs.kinds import Guard, KeySkipDoor
-from carrt.planners import RRT, FixedPrior, Frontier, GoExplore, Oracle
+from carrt.planners import RRT, FixedPrior, Frontier, GoExplore, Oracle, Problem
 from carrt.planners.naive import NaiveRRT
 from carrt.reach import reachable_positions, reachable_positions_bruteforce
 from carrt.run import build_problem, config_hash, planner_rng
@@ -397,3 +397,28 @@ def test_time_to_detect_and_detection_curves(tmp_path):
     assert "## Finding bugs" in text and "| rrt | crash | 5 | 80% | 200 | 20 | >1000 | 5 |" in text
     assert (tmp_path / "report" / "figures" / "bugs.png").exists()
     assert analysis.section(tmp_path / "nothing", tmp_path, tmp_path) == []  # no sweep, no section
+
+
+@pytest.mark.parametrize("env_id", [PAPER, STOCK])
+def test_frontier_finds_a_crash_in_a_no_op_by_probing_each_pose(env_id):
+    """A crash lives in a pickup the rules call a no-op: Frontier tries those once per pose when
+    it hunts bugs (noops=auto with a monitor), and never with noops=never."""
+    for seed in (0, 1):
+        outcome = {}
+        for noops in ("auto", "never"):
+            problem = build_problem(config(env_id, "crash", seed))
+            Frontier(noops=noops).explore(problem, planner_rng(seed), 20000)
+            (entry,) = problem.monitor.report()
+            outcome[noops] = entry["found_at"]
+        assert outcome["auto"] is not None and outcome["never"] is None
+
+
+def test_frontier_probes_no_ops_only_when_asked_or_hunting_bugs():
+    problem = Problem.make(PAPER, 0)
+    plain = Frontier().explore(problem, np.random.default_rng(0), 3000, False)
+    never = Frontier(noops="never").explore(problem, np.random.default_rng(0), 3000, False)
+    probe = Frontier(noops="probe").explore(problem, np.random.default_rng(0), 3000, False)
+    assert plain.discoveries == never.discoveries and plain.tree_size == never.tree_size
+    assert probe.tree_size != plain.tree_size  # the probes are steps of their own
+    with pytest.raises(ValueError, match=r"noops='sometimes'.*'auto', 'never', 'probe'"):
+        Frontier(noops="sometimes")

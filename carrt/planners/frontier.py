@@ -20,7 +20,10 @@ Each pending (node, action) has a class, smallest first:
 4. any other action that may change the state.
 
 Actions that the rules say change nothing (pickup with nothing pickable ahead, drop with empty
-hands, forward into a known wall or a closed door, done) are never tried. Classes are
+hands, forward into a known wall or a closed door, done) are never tried, unless the run hunts
+bugs (`noops`): a bug may live in what the rules call a no-op (a pickup that crashes the game),
+so then each pose (position and heading) has each of them tried once, after classes 0-2 and
+before 3. Classes are
 re-evaluated when a pair is taken (they only grow as the map becomes known), so the search is
 exact best-first on current knowledge. Ties are broken by random keys drawn from the run's
 seed, or, given a prior (CA-Frontier), by Gumbel keys on the prior's log-probabilities, so that
@@ -47,6 +50,7 @@ from carrt.planners.priors import ClonedPrior, Prior
 from carrt.planners.seeders import RolloutSeeder
 from carrt.planners.trace import GameCrash
 from carrt.state import (
+    DONE,
     DROP,
     DX,
     DY,
@@ -65,7 +69,11 @@ from carrt.state import (
 # the actions that may change a state, in the order they are pushed
 ACTIONS = (FORWARD, LEFT, RIGHT, TOGGLE, PICKUP, DROP)
 SKIP = 99  # a class for pairs that can no longer change anything
-N_CLASSES = 5  # the classes 0-4 of the module's docstring
+N_CLASSES = 6  # the classes 0-4 of the module's docstring, and PROBE
+PROBE = 5  # a no-op tried once at a pose, when hunting bugs
+ORDER = (0, 1, 2, PROBE, 3, 4)  # the order the classes are served in
+NOOPS = (PICKUP, DROP, TOGGLE, DONE)  # the actions a probe tries where the rules say no-op
+NOOP_MODES = ("auto", "never", "probe")
 # Without a prior, a pair's key is its uniform number u, which numpy draws as a multiple of
 # 2**-53: the heap holds u * 2**53 and the pair in one integer, compared faster than the tuple
 # (u, pair) and in the same order
@@ -191,8 +199,18 @@ class Frontier:
     """See the module's docstring. `prior` (optional) orders pairs within a class; `seeder`
     (optional, CA-Frontier) adds states before the first iteration."""
 
-    def __init__(self, name: str = "frontier", *, prior: Prior | None = None, seeder: Any = None):
+    def __init__(
+        self,
+        name: str = "frontier",
+        noops: str = "auto",
+        *,
+        prior: Prior | None = None,
+        seeder: Any = None,
+    ):
+        if noops not in NOOP_MODES:
+            raise ValueError(f"noops={noops!r} is not valid: valid values are {list(NOOP_MODES)}")
         self.name = name
+        self.noops = noops  # auto: probe them when the run hunts bugs (a Problem.monitor)
         self.prior = prior
         self.seeder = seeder
 
@@ -215,6 +233,10 @@ class Frontier:
         prior = self.prior
         if prior is not None:
             prior.start(problem)
+        probing = self.noops == "probe" or (self.noops == "auto" and monitor is not None)
+        probes: set[int] = set()  # pose * 8 + action of every no-op probe pushed
+        # randoms drawn ahead: one per action pushed, the probes' too
+        reserve = len(ACTIONS) + (len(NOOPS) if probing else 0)
 
         states: list = []
         parents: list[int] = []
@@ -335,7 +357,10 @@ class Frontier:
             cell = cells[d]
             if action == FORWARD:
                 return ahead_class(cell, ctx)
-            return interact_class(action, cell, carried)
+            if action == DONE:
+                return PROBE
+            c = interact_class(action, cell, carried)
+            return PROBE if c == SKIP and probing else c
 
         log = math.log
         pack_double, unpack_int64 = _PACK_DOUBLE, _UNPACK_INT64
@@ -371,7 +396,17 @@ class Frontier:
             if ahead is not None and (ahead[2] is not None or carried >= 0):
                 for a in (TOGGLE, PICKUP, DROP):
                     pairs.append((a, interact_class(a, ahead, carried)))
-            if len(randoms) < len(ACTIONS):
+            if probing and ahead is not None:  # each no-op once per pose, on its first node
+                pose = (y * width + x) * 4 + d
+                kinds = {a for a, _ in pairs}
+                for a in NOOPS:
+                    key = pose * 8 + a
+                    if key not in probes and (
+                        a not in kinds or interact_class(a, ahead, carried) == SKIP
+                    ):
+                        probes.add(key)
+                        pairs.append((a, PROBE))
+            if len(randoms) < reserve:
                 drawn = rng.random(4096).tolist()
                 randoms.extend(drawn)
                 if prior is not None:  # each draw's log(-log u), for its Gumbel key
@@ -427,10 +462,10 @@ class Frontier:
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot
         record = found.record
         while not done and iteration < budget:
-            c = 0
-            while c < N_CLASSES and not heaps[c]:
-                c += 1
-            if c == N_CLASSES:
+            for c in ORDER:
+                if heaps[c]:
+                    break
+            else:
                 break  # no pair left that may change anything
             heap = heaps[c]
             entry = heappop(heap)  # the most promising untried pair
@@ -490,10 +525,11 @@ def ca_frontier(
     rollout_steps: int,
     rollout_prior: str = "cloned",
     name: str = "ca_frontier",
+    noops: str = "auto",
 ) -> Frontier:
     """CA-RRT's two ideas on the Frontier search: the cloned policy's rollouts as its first
     nodes, and its smoothed probabilities (the hand weights past the cutoff) ordering the
     pairs within each class."""
     prior = ClonedPrior(policy, smoothing, fallback)
     seeder = RolloutNodes(prior, rollouts, rollout_steps, rollout_prior)
-    return Frontier(name=name, prior=prior, seeder=seeder)
+    return Frontier(name=name, noops=noops, prior=prior, seeder=seeder)

@@ -20,3 +20,8 @@ fallback: ${weights.per_action}
 rollout_prior: cloned
 rollouts: 8
 rollout_steps: 400
+# the actions the rules call no-ops (pickup or toggle with nothing to act on, drop with empty
+# hands, done): never tried when coverage is all a run measures, since they change nothing, but
+# a bug may live in one (bug=crash: a pickup that crashes the game). auto: tried once per pose
+# (position and heading) when the run hunts planted bugs, never otherwise; never; probe: always
+noops: auto
