@@ -398,12 +398,10 @@ class Frontier:
                     pairs.append((a, interact_class(a, ahead, carried)))
             if probing and ahead is not None:  # each no-op once per pose, on its first node
                 pose = (y * width + x) * 4 + d
-                kinds = {a for a, _ in pairs}
+                pushed = dict(pairs)  # an action not among them is a no-op here too
                 for a in NOOPS:
                     key = pose * 8 + a
-                    if key not in probes and (
-                        a not in kinds or interact_class(a, ahead, carried) == SKIP
-                    ):
+                    if key not in probes and pushed.get(a, SKIP) == SKIP:
                         probes.add(key)
                         pairs.append((a, PROBE))
             if len(randoms) < reserve:

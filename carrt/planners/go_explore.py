@@ -85,19 +85,13 @@ class CellAbstraction:
         }
         self.mode = doors
         self._every = every_door if doors == "all" else ()
-        # per position, the doors next to it (doors never move)
-        self._adjacent: dict[tuple[int, int], tuple[int, ...]] = {}
-        if doors == "adjacent":
-            for i in every_door:
-                cell = (codes[i] >> STATE_BITS) - LOC_GRID
-                dx, dy = cell % width, cell // width
-                for nx, ny in ((dx + 1, dy), (dx - 1, dy), (dx, dy + 1), (dx, dy - 1)):
-                    self._adjacent[(nx, ny)] = self._adjacent.get((nx, ny), ()) + (i,)
         self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
         self._scores: dict[tuple[int, ...], tuple[int, int]] = {}  # per codes: (score, level)
         self._start = codes
-        # where the doors stand, and per position the doors next to it
+        # where the doors stand (they never move), and per position the doors next to it: their
+        # slots (what `adjacent` cells hold) and their positions
         self.door_positions: set[tuple[int, int]] = set()
+        self._adjacent: dict[tuple[int, int], tuple[int, ...]] = {}
         self._doors_next_to: dict[tuple[int, int], tuple[tuple[int, int], ...]] = {}
         for i in every_door:
             cell = (codes[i] >> STATE_BITS) - LOC_GRID
@@ -105,6 +99,8 @@ class CellAbstraction:
             self.door_positions.add(door)
             for near in _neighbours(*door):
                 self._doors_next_to[near] = self._doors_next_to.get(near, ()) + (door,)
+                if doors == "adjacent":
+                    self._adjacent[near] = self._adjacent.get(near, ()) + (i,)
 
     @property
     def doors(self) -> tuple[int, ...]:
