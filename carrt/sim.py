@@ -248,24 +248,32 @@ class Simulator:
             self._restore_objects(objs)
 
     def _restore_objects(self, objs: tuple[int, ...]) -> None:
-        cells, width, env = self._cells, self.width, self.env
-        changed = [i for i, (a, b) in enumerate(zip(self._codes, objs, strict=True)) if a != b]
-        # lift every changed object out first, so that swaps of places do not clobber each other
+        cells, width, env, codes, slots = self._cells, self.width, self.env, self._codes, self._objs
+        changed = [i for i, (a, b) in enumerate(zip(codes, objs, strict=True)) if a != b]
+        # An object whose code changed has moved, changed state, or both: only a move touches
+        # the grid (a door opened stays where it is), and only a move into or out of the hands
+        # changes what is carried. Every object that moves is lifted out first, so that swaps
+        # of places do not clobber each other.
+        moved, carrying = [], False
         for i in changed:
-            loc = self._codes[i] >> STATE_BITS
-            if loc >= LOC_GRID and cells[loc - LOC_GRID] is self._objs[i]:
-                cells[loc - LOC_GRID] = None
-        for i in changed:
-            obj, code = self._objs[i], objs[i]
-            loc = code >> STATE_BITS
-            _set_state_code(obj, code & STATE_MASK)
+            old, new = codes[i] >> STATE_BITS, objs[i] >> STATE_BITS
+            if old != new:
+                moved.append(i)
+                carrying = carrying or old == LOC_CARRIED or new == LOC_CARRIED
+                if old >= LOC_GRID and cells[old - LOC_GRID] is slots[i]:
+                    cells[old - LOC_GRID] = None
+            if (codes[i] ^ objs[i]) & STATE_MASK:
+                _set_state_code(slots[i], objs[i] & STATE_MASK)
+        for i in moved:
+            loc = objs[i] >> STATE_BITS
             if loc >= LOC_GRID:
-                cells[loc - LOC_GRID] = obj
+                obj = cells[loc - LOC_GRID] = slots[i]
                 obj.cur_pos = divmod(loc - LOC_GRID, width)[::-1]
-        env.carrying = None
-        for i, code in enumerate(objs):
-            if code >> STATE_BITS == LOC_CARRIED:
-                env.carrying = self._objs[i]
+        if carrying:
+            env.carrying = None
+            for i, code in enumerate(objs):
+                if code >> STATE_BITS == LOC_CARRIED:
+                    env.carrying = slots[i]
         self._codes = list(objs)
         self._objs_t = objs
 

@@ -29,6 +29,7 @@ numpy operations over what the Simulator already knows (`make bench`, section vi
 from __future__ import annotations
 
 import math
+import operator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -43,6 +44,9 @@ if TYPE_CHECKING:  # the Simulator builds its view: an import at run time would 
 
 EMPTY = 1  # minigrid's OBJECT_TO_IDX["empty"]: a cell without an object encodes as (1, 0, 0)
 KIND_DTYPE = np.int16  # a signature holds one tile kind per cell, in this type
+
+
+_UNSET = object()  # a table entry not made yet
 
 
 def _pack(encoding) -> int:
@@ -149,6 +153,7 @@ class FirstPersonView:
         pad = size - 1
         width, height = sim.width, sim.height
         self._pad, self._padded_height = pad, height + 2 * pad
+        self._width = width
         # per cell [x + pad, y + pad], flattened: row 0 the kind it shows when visible, row 1
         # whether the agent sees behind it (walls, and outside the grid, not)
         background = np.zeros((2, width + 2 * pad, height + 2 * pad), KIND_DTYPE)
@@ -184,6 +189,20 @@ class FirstPersonView:
         # the state's codes -> its objects on the grid, (x, y, packed encoding) each, and the
         # carried one's packed encoding (None for empty hands): what `_in_sight` reads of them
         self._placed: dict[tuple[int, ...], tuple[list[tuple[int, int, int]], int | None]] = {}
+        # Objects that cannot be picked up (doors) never move: minigrid moves an object only by
+        # pickup and drop. Which of them a window holds is a function of the pose alone, so
+        # `signature` keys a view by the pose, the codes of those objects and the movable ones
+        # in sight, without walking every object. A hidden object (in a box) counts as movable.
+        self._movable = [
+            slot
+            for slot, (obj, code) in enumerate(zip(sim.objects, sim.snapshot()[3], strict=True))
+            if obj.can_pickup() or code >> STATE_BITS < LOC_GRID
+        ]
+        self._fixed = [slot for slot in range(len(sim.objects)) if slot not in self._movable]
+        # per pose ((y * width + x) * 4 + d): the fixed objects' slots in its window, as a
+        # getter of their codes (None: no fixed object in sight); made on first use
+        self._fixed_in_sight: list = [_UNSET] * (width * height * 4)
+        self._by_pose: dict[tuple, bytes] = {}  # the pose's key (`signature`) -> signature
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -277,6 +296,38 @@ class FirstPersonView:
         # Another state with the same surroundings finds its signature by that key, in a few
         # Python operations instead of cutting the window out again.
         x, y, d, codes = self.sim.snapshot() if state is None else state
+        pose = (y * self._width + x) * 4 + d
+        getter = self._fixed_in_sight[pose]
+        if getter is _UNSET:
+            getter = self._fixed_getter(x, y, d)
+        key: tuple = (pose, None if getter is None else getter(codes))
+        if self._movable:  # where each is (on the grid, carried, hidden) and its state
+            key = (*key, *[codes[slot] for slot in self._movable])
+        signature = self._by_pose.get(key)
+        if signature is None:
+            signature = self._by_pose[key] = self._signature_of(x, y, d, codes)
+        return signature
+
+    def _fixed_getter(self, x: int, y: int, d: int):
+        """The getter of the codes of the fixed objects in the window of pose (x, y, d)."""
+        dx, dy = self._corner_offsets[d]
+        x0, y0, size, width = x + dx, y + dy, self.size, self.sim.width
+        start = self.sim.snapshot()[3]  # fixed objects never move: any state says where
+        slots = []
+        for slot in self._fixed:
+            index = (start[slot] >> STATE_BITS) - LOC_GRID
+            if 0 <= index % width - x0 < size and 0 <= index // width - y0 < size:
+                slots.append(slot)
+        getter = operator.itemgetter(*slots) if slots else None
+        self._fixed_in_sight[(y * width + x) * 4 + d] = getter
+        return getter
+
+    def _signature_of(self, x: int, y: int, d: int, codes: tuple[int, ...]) -> bytes:
+        """`signature` of the state (x, y, d, codes), by what decides its window."""
+        # What decides the window on this map: where the agent stands and faces, and which
+        # objects are in the window or in its hands, each where it is and in what state.
+        # Another state with the same surroundings finds its signature by that key, in a few
+        # Python operations instead of cutting the window out again.
         dx, dy = self._corner_offsets[d]
         x0, y0 = x + dx, y + dy
         objects, carried = self._in_sight(x0, y0, d, codes)

@@ -4,6 +4,7 @@ per-codes table of its objects (and from a state the Simulator is not at), integ
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import hydra
@@ -45,7 +46,7 @@ def test_a_smoothings_action_weights_are_differences_of_its_cumulative_bit_for_b
             assert got is None
             continue
         want = [smoothed[a] - (smoothed[a - 1] if a > 0 else 0.0) for a in actions]
-        assert got == want  # exactly: Frontier's Gumbel keys, and so its order, rest on them
+        assert got == want  # exactly: CA-Frontier's keys, and so its order, rest on them
 
 
 def test_a_fixed_priors_action_weights_are_its_hand_weights():
@@ -131,24 +132,44 @@ def test_numpys_uniform_draws_are_multiples_of_two_to_the_minus_53():
             assert scaled == int(scaled) and 0 <= int(scaled) < 1 << 53
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=500, deadline=None)
 @given(
-    a=st.floats(allow_nan=False),
-    b=st.floats(allow_nan=False),
+    p=st.floats(2.0**-40, 1.0),
+    q=st.floats(2.0**-40, 1.0),
+    u=st.floats(0.0, 1.0, exclude_max=True),
+    v=st.floats(0.0, 1.0, exclude_max=True),
 )
-def test_ordered_integers_order_as_their_floats(a, b):
-    """What Frontier's integer heap entries with a prior rest on (frontier.ordered)."""
-    from carrt.planners.frontier import ordered
+def test_exponential_keys_order_as_their_ratios(p, q, u, v):
+    """What CA-Frontier's integer heap entries rest on (frontier.exponential_key): the keys
+    order two pairs as E / p does, exactly wherever E / p is at least 2**-12."""
+    from carrt.planners.frontier import U_FLOOR, exponential_key
 
-    assert (ordered(a) < ordered(b)) == (a < b)
-    assert (ordered(a) == ordered(b)) == (a == b)
+    e, f = -math.log(max(u, U_FLOOR)), -math.log(max(v, U_FLOOR))
+    a, b = exponential_key(p, e), exponential_key(q, f)
+    if min(e / p, f / q) >= 2.0**-12:
+        assert (a < b) == (e / p < f / q) and (a == b) == (e / p == f / q)
+    else:  # below, a grid of 2**-64: never out of order
+        assert not (e / p < f / q and a > b)
 
 
-def test_ordered_integers_on_the_edges():
-    from carrt.planners.frontier import ordered
+def test_an_action_without_weight_comes_after_every_other():
+    from carrt.planners.frontier import LAST, U_FLOOR, exponential_key
 
-    edges = [-np.inf, -1e300, -2.0, -1.0, -5e-324, -0.0, 0.0, 5e-324, 1e-300, 1.0, 2.0, np.inf]
-    got = [ordered(x) for x in edges]
-    assert got == sorted(got)
-    assert ordered(-0.0) == ordered(0.0)
-    assert len(set(got)) == len(edges) - 1  # every float apart, but the two zeros
+    largest = exponential_key(2.0**-899, -math.log(U_FLOOR))
+    assert exponential_key(0.0, 1.0) == exponential_key(1e-300, 1.0) == LAST > largest
+
+
+def test_the_smallest_exponential_key_is_a_draw_in_proportion_to_the_weights():
+    """Each pair first in proportion to its probability (the module's docstring): the smallest
+    of E_a / p_a over the actions a is a, with probability p_a / sum p."""
+    from carrt.planners.frontier import exponential_key
+
+    weights = [0.5, 0.3, 0.15, 0.05]
+    rng = np.random.default_rng(0)
+    n = 40_000
+    firsts = np.zeros(len(weights))
+    for row in -np.log(rng.random((n, len(weights)))):
+        keys = [exponential_key(p, e) for p, e in zip(weights, row.tolist(), strict=True)]
+        firsts[int(np.argmin(keys))] += 1
+    # four standard errors of a share of n draws at most
+    assert np.allclose(firsts / n, weights, atol=4 * np.sqrt(0.25 / n))

@@ -21,6 +21,9 @@ STOCK = [
     "MiniGrid-KeyCorridorS3R3-v0",
     "MiniGrid-LavaCrossingS9N1-v0",
     "MiniGrid-Fetch-8x8-N3-v0",
+    # a box that hides a key, a ball blocking a door: objects that appear, move and are carried
+    "MiniGrid-ObstructedMaze-1Dlh-v0",
+    "MiniGrid-BlockedUnlockPickup-v0",
 ]
 
 

@@ -26,8 +26,9 @@ so then each pose (position and heading) has each of them tried once, after clas
 before 3. Classes are
 re-evaluated when a pair is taken (they only grow as the map becomes known), so the search is
 exact best-first on current knowledge. Ties are broken by random keys drawn from the run's
-seed, or, given a prior (CA-Frontier), by Gumbel keys on the prior's log-probabilities, so that
-among equally promising pairs the prior's favourites come first, each with its probability.
+seed, or, given a prior (CA-Frontier), by exponential-race keys on the prior's probabilities
+(Gumbel keys, exponentiated), so that among equally promising pairs the prior's favourites come
+first, each with its probability.
 
 Not a configuration of the RRT loop: a node's choice depends on what earlier steps taught (a
 forward that did not move marks a wall), which the loop's sampler, index and prior never see.
@@ -38,7 +39,6 @@ from __future__ import annotations
 
 import heapq
 import math
-import struct
 from collections.abc import Sequence
 from typing import Any
 
@@ -80,19 +80,24 @@ NOOP_MODES = ("auto", "never", "probe")
 TWO_53 = float(1 << 53)
 PAIR_BITS = 40  # node * 8 + action below 2**40: the nodes of any budget
 PAIR_MASK = (1 << PAIR_BITS) - 1
-# With a prior, the key is a float (a Gumbel key): its bits as a signed integer, negatives
-# mirrored, order as the floats do (`ordered`), and the heap holds them and the pair in one
+# With a prior, a pair's key is E / p, E = -log u an exponential draw and p the prior's
+# probability of its action: the smallest of such keys is a draw in proportion to p (an
+# exponential race, the Gumbel-max trick exponentiated: log(E / p) is the Gumbel key -(log p + G),
+# one log a draw instead of one a draw and one a pair). The heap holds it as the integer
+# E / p * 2**64 (exact for keys from 2**-12 up, a 2**-64 grid below), with the pair, in one
 # integer too
-_PACK_DOUBLE = struct.Struct("<d").pack
-_UNPACK_INT64 = struct.Struct("<q").unpack
-_MAGNITUDE = (1 << 63) - 1
+TWO_64 = float(1 << 64)
+# A weight of at most TINY counts as none (E / p * 2**64 stays finite above it), and an action
+# the prior gives none comes after every other of its class: LAST is above every key
+TINY = 2.0**-900
+LAST = 1 << 1000
+U_FLOOR = 1e-300  # u = 0 (numpy draws it once in 2**53) as this: E finite
 
 
-def ordered(x: float) -> int:
-    """An integer for the float x (not nan) in the floats' order: a < b if and only if
-    ordered(a) < ordered(b), and 0.0 and -0.0 alike, as they compare."""
-    bits = _UNPACK_INT64(_PACK_DOUBLE(x))[0]
-    return bits if bits >= 0 else -(bits & _MAGNITUDE)
+def exponential_key(p: float, e: float) -> int:
+    """The heap key of an action of weight p given the exponential draw e (0 < e <= -log
+    U_FLOOR)."""
+    return int(e / p * TWO_64) if p > TINY else LAST
 
 
 class _Objects:
@@ -257,10 +262,9 @@ class Frontier:
         # One heap per class: the smallest class's smallest pair is the same pair as the
         # smallest (class, key, node, action) of one heap, found with fewer comparisons. A pair
         # is (its key, node * 8 + action), the same order as (key, node, action), as one
-        # integer (TWO_53, `ordered`).
+        # integer (TWO_53, `exponential_key`).
         heaps: list[list] = [[] for _ in range(N_CLASSES)]
-        randoms: list[float] = []
-        gumbels: list[float] = []  # log(-log u) of each of randoms, given a prior
+        randoms: list[float] = []  # uniform draws, or given a prior their E = -log u
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
         # per cell index, the cell ahead in each direction: ((x, y), index), None outside the
         # grid (the position made once, for the look-ups in `visited`)
@@ -363,7 +367,6 @@ class Frontier:
             return PROBE if c == SKIP and probing else c
 
         log = math.log
-        pack_double, unpack_int64 = _PACK_DOUBLE, _UNPACK_INT64
 
         def add(state, parent: int, action: int, terminal: bool, iteration: int) -> int | None:
             """A new state joins (the sim stands at it); its pairs are pushed."""
@@ -406,9 +409,10 @@ class Frontier:
                         pairs.append((a, PROBE))
             if len(randoms) < reserve:
                 drawn = rng.random(4096).tolist()
-                randoms.extend(drawn)
-                if prior is not None:  # each draw's log(-log u), for its Gumbel key
-                    gumbels.extend([log(-log(u if u > 0.0 else 1e-300)) for u in drawn])
+                if prior is None:
+                    randoms.extend(drawn)
+                else:  # each draw's E = -log u, for its exponential key
+                    randoms.extend([-log(u if u > 0.0 else U_FLOOR) for u in drawn])
             pop, push = randoms.pop, heapq.heappush
             pair = node << 3
             if prior is None:
@@ -426,16 +430,12 @@ class Frontier:
             if not actions:  # nothing to order: the prior is not asked
                 return node
             weights = prior.action_weights(node, state, iteration, actions)
-            gumbel = gumbels.pop
             k = 0
             for a in actions:
-                pop()
                 p = weights[k]
-                # Gumbel keys: the smallest -(log p + G) is a draw proportional to p
-                key = 2.0 if p <= 0.0 else -(log(p) - gumbel())
-                bits = unpack_int64(pack_double(key))[0]  # `ordered(key)`, inline
-                bits = bits if bits >= 0 else -(bits & _MAGNITUDE)
-                push(heaps[classes[k]], bits << PAIR_BITS | pair | a)
+                # `exponential_key`, inline: the smallest E / p is a draw proportional to p
+                key = int(pop() / p * TWO_64) if p > TINY else LAST
+                push(heaps[classes[k]], key << PAIR_BITS | pair | a)
                 k += 1
             return node
 

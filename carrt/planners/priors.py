@@ -214,35 +214,42 @@ class ClonedPrior(Prior):
 
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
-        signature = self._signature(state)
-        cum = self._view.get(signature)
-        if cum is None:
-            cum = self.policy.cache.get(signature)
-            if cum is None:  # a view the network has not seen: ask it
-                self.misses += 1
-                start = time.perf_counter()
-                probs = self.policy.of_signature(signature)
-                self.inference_s += time.perf_counter() - start
-                # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
-                # sums are exact, so this cumulative and every draw from it are the same on
-                # every machine; the last is 1 whatever policy is asked
-                cum = list(accumulate(probs))
-                cum[-1] = 1.0
-                self.policy.cache[signature] = cum
-            else:
-                self.shared_hits += 1
-            self._view[signature] = cum
-        else:
-            self.hits += 1
-        return cum
+        return self._raw_at(None, state)
 
     def _raw_at(self, node: int | None, state: State) -> list[float]:
+        """`raw`, kept per node (a node's state never changes); the look-ups a planner makes at
+        every node inline, what a view new to the run costs in `_first_in_run`."""
         raw = self._node.get(node) if node is not None else None
         if raw is None:
-            raw = self.raw(state)
+            signature = self._signature(state)
+            raw = self._view.get(signature)
+            if raw is None:
+                raw = self._first_in_run(signature)
+            else:
+                self.hits += 1
             if node is not None:
                 self._node[node] = raw
         return raw
+
+    def _first_in_run(self, signature: bytes) -> list[float]:
+        """The cumulative of a view this run has not met: from the policy's cache, or the
+        network."""
+        cum = self.policy.cache.get(signature)
+        if cum is None:  # a view the network has not seen: ask it
+            self.misses += 1
+            start = time.perf_counter()
+            probs = self.policy.of_signature(signature)
+            self.inference_s += time.perf_counter() - start
+            # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
+            # sums are exact, so this cumulative and every draw from it are the same on
+            # every machine; the last is 1 whatever policy is asked
+            cum = list(accumulate(probs))
+            cum[-1] = 1.0
+            self.policy.cache[signature] = cum
+        else:
+            self.shared_hits += 1
+        self._view[signature] = cum
+        return cum
 
     def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
         """The smoothed cumulative probabilities at the node (the sim must be at `state`)."""
