@@ -122,7 +122,12 @@ def _planner_configs() -> dict[str, object]:
 def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
     """Iterations per second of each planner at the full budget (no stop at saturation), and the
     fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
-    instance and random stream, so that both do exactly the same expansions; one core."""
+    instance and random stream, so that both do exactly the same expansions; one core.
+
+    Every planner is timed as a sweep worker runs it: each timed run is on a map new to the
+    process, after the planner has run on three other maps. A planner with a cloned policy then
+    pays for the views its cache has not met on that map (printed beside it), as it does in a
+    sweep, and not for the process's first views (the ca_rrt section times those)."""
     from carrt.planners.naive import NaiveRRT
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
@@ -135,8 +140,10 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     planners = _planner_configs()
     weighted = planners["weighted_rrt"]
     naive = NaiveRRT(weighted.prior.weights)
-    seeds = (0, 1, 2)
-    probs = {s: Problem.make(env_id, s) for s in seeds}
+    seeds = (0, 1, 2)  # the like-for-like and "x oracle" instances
+    warm_up = (100, 101, 102)  # what every planner runs before it is timed
+    timed_on = (0, 1, 2, 3, 4, 5)  # each timed once per planner, new to the process
+    probs = {s: Problem.make(env_id, s) for s in (*timed_on, *warm_up)}
     # as carrt.run does before its first run: what exists now (torch, the policies, the
     # problems) out of the collector's sight, so that a full collection during a run walks
     # what the run made, not the whole process
@@ -159,14 +166,16 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     print(f"  ratio                          {slow / fast:12.1f}x")
 
     print(
-        f"\n== planners on {env_id}, budget {budget} (full budget), "
-        f"median of {len(seeds)} instances =="
+        f"\n== planners on {env_id}, budget {budget} (full budget), median of instances "
+        f"{timed_on[0]}-{timed_on[-1]}, each new to the process after three others =="
     )
+    for planner in planners.values():
+        for s in warm_up:
+            timed(planner, probs[s], budget, s)
     rows = {name: [] for name in planners}
-    for _ in range(2):  # rounds, interleaved over planners
+    for s in timed_on:  # interleaved over planners, so that drift hits them alike
         for name, planner in planners.items():
-            for s in seeds:
-                rows[name].append(timed(planner, probs[s], budget, s))
+            rows[name].append(timed(planner, probs[s], budget, s))
     # "x oracle": the median saturation iteration (stopping there) over the oracle's, same
     # instances and streams
     saturation = {
@@ -185,17 +194,21 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
         if name == "oracle":
             steps = statistics.median(r.env_steps for _, r in runs)
             print(
-                f"  {name:14s} {wall:8.3f} s per instance "
+                f"  {name:17s} {wall:8.3f} s per instance "
                 f"({iters:.0f} expansions, {steps:,.0f} search steps)"
             )
-        else:
-            rate = iters / wall
-            print(
-                f"  {name:14s} {rate:12,.0f} iterations/s   ({wall:.3f} s per run)   "
-                f"{ratio:6.1f}x oracle"
-            )
-            if rate < goal:
-                below.append(name)
+            continue
+        rate = iters / wall
+        views = [
+            r.extras["bc_view_cache_misses"] for _, r in runs if "bc_view_cache_misses" in r.extras
+        ]
+        print(
+            f"  {name:17s} {rate:9,.0f} iterations/s   ({wall:.3f} s per run)   "
+            f"{ratio:6.1f}x oracle"
+            + (f"   {statistics.median(views):4.0f} views through the network" if views else "")
+        )
+        if rate < goal:
+            below.append(name)
     print(
         f"  every planner at >= {goal:,} iterations/s: "
         + ("yes" if not below else f"no ({', '.join(below)} below)")

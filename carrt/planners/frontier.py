@@ -329,18 +329,30 @@ class Frontier:
             return SKIP if carried < 0 or obj is not None or cell[1] in wall else 3
 
         def face_class(cell, ctx: int, carried: int) -> int:
-            """The best class of what can be done facing `cell` (from `around`)."""
-            best = ahead_class(cell, ctx)
-            if best > 2 and cell is not None:
-                if cell[2] is None:  # nothing there: only a drop
-                    if carried >= 0 and cell[1] not in wall:
-                        return 3
-                    return best
-                for action in (TOGGLE, PICKUP):
-                    c = interact_class(action, cell, carried)
-                    if c < best:
-                        best = c
-            return best
+            """The best class of what can be done facing `cell` (from `around`): the least of
+            `ahead_class` and `interact_class`'s toggle, pickup and drop, in one pass (it runs
+            for both turns of every node)."""
+            if cell is None:
+                return SKIP
+            at, index, obj = cell
+            if obj is None:  # forward, or a drop
+                if index in wall:
+                    return SKIP
+                if at not in visited:
+                    return 0
+                if carried >= 0 or index + ctx * n_cells not in seen_carried:
+                    return 3
+                return 4
+            slot, code = obj
+            if door[slot]:
+                if code != 0:  # a closed door: toggle it
+                    return 2
+                if index in wall:  # (toggling an open door: class 4)
+                    return 4
+                if at not in visited:  # forward through it
+                    return 0
+                return 3 if index + ctx * n_cells not in seen_carried else 4
+            return 2 if carried < 0 and pickable[slot] else 4  # pick it up, or toggle it
 
         def turn_class(action: int, d: int, base: int, carried: int, ctx: int, cells) -> int:
             """The class of a turn from the state numbered base + d."""
@@ -370,10 +382,9 @@ class Frontier:
 
         def add(state, parent: int, action: int, terminal: bool, iteration: int) -> int | None:
             """A new state joins (the sim stands at it); its pairs are pushed."""
-            if state in node_of:
-                return None
             node = len(states)
-            node_of[state] = node
+            if node_of.setdefault(state, node) != node:  # known (one hash, not two)
+                return None
             states.append(state)
             parents.append(parent)
             moves.append(action)
@@ -389,48 +400,62 @@ class Frontier:
                 bugs_found.append(iteration)  # every planted bug found
             if terminal:
                 return node
-            # every action's class, the four cells around looked at once
+            # every action's class, the four cells around looked at once; the pairs to push,
+            # in ACTIONS' order, then the probes (lists, not pairs of tuples: at every node)
             ahead = cells[d]
-            pairs = [
-                (FORWARD, ahead_class(ahead, ctx)),
-                (LEFT, turn_class(LEFT, d, base, carried, ctx, cells)),
-                (RIGHT, turn_class(RIGHT, d, base, carried, ctx, cells)),
-            ]
+            actions: list[int] = []
+            classes: list[int] = []
+            c = ahead_class(ahead, ctx)
+            if c != SKIP:
+                actions.append(FORWARD)
+                classes.append(c)
+            # the two turns: `turn_class`, inline
+            if base + ((d - 1) & 3) not in numbers:
+                c = face_class(cells[(d - 1) & 3], ctx, carried)
+                if c == 0:
+                    c = 1
+                elif face_class(cells[(d + 2) & 3], ctx, carried) == 0:
+                    c = 2
+                if c != SKIP:
+                    actions.append(LEFT)
+                    classes.append(c)
+            if base + ((d + 1) & 3) not in numbers:
+                c = face_class(cells[(d + 1) & 3], ctx, carried)
+                if c != SKIP:
+                    actions.append(RIGHT)
+                    classes.append(1 if c == 0 else c)
             if ahead is not None and (ahead[2] is not None or carried >= 0):
                 for a in (TOGGLE, PICKUP, DROP):
-                    pairs.append((a, interact_class(a, ahead, carried)))
+                    c = interact_class(a, ahead, carried)
+                    if c != SKIP:
+                        actions.append(a)
+                        classes.append(c)
             if probing and ahead is not None:  # each no-op once per pose, on its first node
                 pose = (y * width + x) * 4 + d
-                pushed = dict(pairs)  # an action not among them is a no-op here too
                 for a in NOOPS:
                     key = pose * 8 + a
-                    if key not in probes and pushed.get(a, SKIP) == SKIP:
+                    if key not in probes and a not in actions:  # a no-op here too
                         probes.add(key)
-                        pairs.append((a, PROBE))
+                        actions.append(a)
+                        classes.append(PROBE)
             if len(randoms) < reserve:
                 drawn = rng.random(4096).tolist()
                 if prior is None:
                     randoms.extend(drawn)
                 else:  # each draw's E = -log u, for its exponential key
                     randoms.extend([-log(u if u > 0.0 else U_FLOOR) for u in drawn])
+            if not actions:  # nothing to push (and the prior is not asked)
+                return node
             pop, push = randoms.pop, heapq.heappush
             pair = node << 3
+            k = 0  # (loops, not comprehensions or zip: each of those costs a call)
             if prior is None:
-                for a, c in pairs:
-                    if c != SKIP:
-                        # u is a multiple of 2**-53 (numpy's doubles): u * 2**53 exact
-                        push(heaps[c], int(pop() * TWO_53) << PAIR_BITS | pair | a)
-                return node
-            # (loops, not comprehensions or zip: each of those costs a call, at every node)
-            actions, classes = [], []
-            for a, c in pairs:
-                if c != SKIP:
-                    actions.append(a)
-                    classes.append(c)
-            if not actions:  # nothing to order: the prior is not asked
+                for a in actions:
+                    # u is a multiple of 2**-53 (numpy's doubles): u * 2**53 exact
+                    push(heaps[classes[k]], int(pop() * TWO_53) << PAIR_BITS | pair | a)
+                    k += 1
                 return node
             weights = prior.action_weights(node, state, iteration, actions)
-            k = 0
             for a in actions:
                 p = weights[k]
                 # `exponential_key`, inline: the smallest E / p is a draw proportional to p
@@ -459,13 +484,26 @@ class Frontier:
         heappop, heappush = heapq.heappop, heapq.heappush
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot
         record = found.record
+        # the heaps in ORDER, each with its class, as locals: the first non-empty one is found
+        # by a chain of tests, cheaper than a loop over ORDER at every pair taken
+        (h0, c0), (h1, c1), (h2, c2), (h3, c3), (h4, c4), (h5, c5) = [
+            (heaps[c], c) for c in ORDER
+        ]
         while not done and iteration < budget:
-            for c in ORDER:
-                if heaps[c]:
-                    break
+            if h0:
+                heap, c = h0, c0
+            elif h1:
+                heap, c = h1, c1
+            elif h2:
+                heap, c = h2, c2
+            elif h3:
+                heap, c = h3, c3
+            elif h4:
+                heap, c = h4, c4
+            elif h5:
+                heap, c = h5, c5
             else:
                 break  # no pair left that may change anything
-            heap = heaps[c]
             entry = heappop(heap)  # the most promising untried pair
             pair = entry & PAIR_MASK
             node, action = pair >> 3, pair & 7
@@ -495,7 +533,8 @@ class Frontier:
                 continue
             new = add(child, node, action, terminal, iteration)
             if new is not None:
-                if record((child[0], child[1]), iteration) and stop_saturated:
+                at = (child[0], child[1])
+                if at not in visited and record(at, iteration) and stop_saturated:
                     done = True
                 if bugs_found and stop_at_saturation:
                     done = True

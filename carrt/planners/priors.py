@@ -209,8 +209,16 @@ class ClonedPrior(Prior):
         self._signature = problem.sim.fpv.signature
         self._node: dict[int, list[float]] = {}
         self._view: dict[bytes, list[float]] = {}
-        self.hits = self.shared_hits = self.misses = 0
+        self._unkept = 0  # look-ups for no node (a state of no tree): not kept in _node
+        self.shared_hits = self.misses = 0
         self.inference_s = 0.0
+
+    @property
+    def hits(self) -> int:
+        """Look-ups of a view this run had met already: every look-up past the node's record
+        (one per node kept, one per state of no node) but each view's first (`_first_in_run`).
+        Counted at the end, not at each look-up, which runs at every new node."""
+        return len(self._node) + self._unkept - len(self._view)
 
     def raw(self, state: State) -> list[float]:
         """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
@@ -219,15 +227,15 @@ class ClonedPrior(Prior):
     def _raw_at(self, node: int | None, state: State) -> list[float]:
         """`raw`, kept per node (a node's state never changes); the look-ups a planner makes at
         every node inline, what a view new to the run costs in `_first_in_run`."""
-        raw = self._node.get(node) if node is not None else None
+        raw = self._node.get(node)  # (None for node None: nothing is kept under None)
         if raw is None:
             signature = self._signature(state)
             raw = self._view.get(signature)
             if raw is None:
                 raw = self._first_in_run(signature)
+            if node is None:
+                self._unkept += 1
             else:
-                self.hits += 1
-            if node is not None:
                 self._node[node] = raw
         return raw
 
