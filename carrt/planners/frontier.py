@@ -486,9 +486,7 @@ class Frontier:
         record = found.record
         # the heaps in ORDER, each with its class, as locals: the first non-empty one is found
         # by a chain of tests, cheaper than a loop over ORDER at every pair taken
-        (h0, c0), (h1, c1), (h2, c2), (h3, c3), (h4, c4), (h5, c5) = [
-            (heaps[c], c) for c in ORDER
-        ]
+        (h0, c0), (h1, c1), (h2, c2), (h3, c3), (h4, c4), (h5, c5) = [(heaps[c], c) for c in ORDER]
         while not done and iteration < budget:
             if h0:
                 heap, c = h0, c0
