@@ -1,6 +1,7 @@
 """The shortcuts behind Frontier's and CA-Frontier's speed give the numbers of the long way:
-a prior's weights for some actions without its whole cumulative, a view's signature from the
-per-codes table of its objects (and from a state the Simulator is not at), integer heap keys."""
+a prior's weights for some actions without its whole cumulative (the smoothing's own formula,
+the same to rounding), a view's signature by its pose (and from a state the Simulator is not
+at), integer heap keys."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from hydra import compose, initialize_config_dir
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from carrt.bc.inference import on_grid
 from carrt.planners import FixedPrior, Frontier, LaplaceSmoothing, NoSmoothing, Prior, Problem
 from carrt.state import N_ACTIONS
 from carrt.view import FirstPersonView
@@ -33,12 +35,13 @@ def generic_weights(prior: Prior, node, state, iteration: int, actions) -> list[
     iteration=st.integers(0, 60_000),
     actions=st.lists(st.integers(0, N_ACTIONS - 1), max_size=N_ACTIONS, unique=True),
 )
-def test_a_smoothings_action_weights_are_differences_of_its_cumulative_bit_for_bit(
+def test_a_smoothings_action_weights_are_the_papers_formula_and_its_cumulatives_differences(
     probs, iteration, actions
 ):
-    total = sum(probs)
-    cum = list(np.cumsum([p / total for p in probs]))
+    # on the grid, as the cloned policy's probabilities are (carrt.bc.inference.on_grid)
+    cum = list(np.cumsum(on_grid([p / sum(probs) for p in probs])))
     cum[-1] = 1.0
+    raw = np.diff([0.0, *cum]).tolist()
     for smoothing in (LaplaceSmoothing(0.1, 1e-5, 0.5), LaplaceSmoothing(0.1, 1e-3), NoSmoothing()):
         smoothed = smoothing.smooth(cum, iteration)
         got = smoothing.action_weights(cum, iteration, actions)
@@ -46,7 +49,10 @@ def test_a_smoothings_action_weights_are_differences_of_its_cumulative_bit_for_b
             assert got is None
             continue
         want = [smoothed[a] - (smoothed[a - 1] if a > 0 else 0.0) for a in actions]
-        assert got == want  # exactly: CA-Frontier's keys, and so its order, rest on them
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
+        if isinstance(smoothing, LaplaceSmoothing):  # Sec. IV-B: (p(a) + alpha) / (1 + 7 alpha)
+            alpha = smoothing.alpha(iteration)
+            assert got == [(raw[a] + alpha) / (1 + alpha * N_ACTIONS) for a in actions]
 
 
 def test_a_fixed_priors_action_weights_are_its_hand_weights():
@@ -83,7 +89,7 @@ def tree_states(problem: Problem, budget: int) -> list:
     return states
 
 
-def test_the_cloned_priors_action_weights_are_the_cumulatives_differences(ca_frontier):
+def test_the_cloned_priors_action_weights_are_its_cumulatives_differences(ca_frontier):
     prior = ca_frontier.prior
     problem = Problem.make("CARRT/DualHallway-v0", 0)
     states = tree_states(problem, 1500)
@@ -95,7 +101,8 @@ def test_the_cloned_priors_action_weights_are_the_cumulatives_differences(ca_fro
         # before the switch (the network's probabilities, smoothed) and past it (the hand's)
         for iteration in (0, k, int(switch) - 1, int(switch), int(switch) + 10 * k):
             got = prior.action_weights(None, state, iteration, actions[k % 7 :])
-            assert got == generic_weights(prior, None, state, iteration, actions[k % 7 :])
+            want = generic_weights(prior, None, state, iteration, actions[k % 7 :])
+            assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
 
 
 def test_a_views_signature_does_not_depend_on_what_the_view_met_before():

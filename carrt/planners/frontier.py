@@ -235,6 +235,7 @@ class Frontier:
         monitor = problem.monitor
         objects = _Objects(problem)
         of, info, door, pickable = objects.of, objects.info, objects.door, objects.pickable
+        info_of = objects._info.get
         prior = self.prior
         if prior is not None:
             prior.start(problem)
@@ -389,10 +390,14 @@ class Frontier:
             parents.append(parent)
             moves.append(action)
             x, y, d, codes = state
-            on, carried, ctx, known, number = info(codes)
+            # `info` and `around`, their look-ups inline (the calls only to fill them)
+            facts_of = info_of(codes)
+            on, carried, ctx, known, number = info(codes) if facts_of is None else facts_of
             base = ((number * height + y) * width + x) * 4
             numbers.add(base + d)
-            cells = around(x, y, on, known)
+            cells = known.get(y * width + x)
+            if cells is None:
+                cells = around(x, y, on, known)
             facts.append((cells, ctx, carried, base, d))
             seen_carried.add(y * width + x + ctx * n_cells)
             # (node bound as a default: captured, it would be a cell made at every call)

@@ -65,7 +65,8 @@ class Prior:
     ) -> list[float]:
         """The weight of each of `actions` at the node: `cumulative` at it less `cumulative`
         at the action before (their total is the cumulative's last, not 1). A prior may give
-        them without building the whole cumulative, as long as the numbers are the same."""
+        them without building the whole cumulative, the same numbers to rounding (the smoothed
+        cloned prior gives the paper's formula, `LaplaceSmoothing.action_weights`)."""
         cum = self.cumulative(node, state, iteration)
         return [cum[a] - (cum[a - 1] if a > 0 else 0.0) for a in actions]
 
@@ -131,18 +132,17 @@ class LaplaceSmoothing:
     def action_weights(
         self, raw_cum: list[float], iteration: int, actions: Sequence[int]
     ) -> list[float] | None:
-        """The smoothed probabilities of `actions` (None once the hand weights take over): each
-        the difference of two entries of `smooth`'s cumulative, computed as `smooth` computes
-        them, so that the numbers are the same without the other entries."""
+        """The smoothed probabilities of `actions` (None once the hand weights take over), by
+        the paper's formula: (p(a) + alpha) / (1 + alpha |A|), p(a) the difference of two
+        entries of the cumulative (exact: the cloned probabilities lie on a grid,
+        carrt.bc.inference.on_grid). The differences of `smooth`'s cumulative, to rounding."""
         alpha = self.alpha0 + self.rate * iteration
         if self.cutoff is not None and alpha >= self.cutoff:
             return None
         scale = 1.0 + alpha * N_ACTIONS
-        out = []
-        for a in actions:
-            high = (raw_cum[a] + alpha * (a + 1)) / scale
-            out.append(high - (raw_cum[a - 1] + alpha * a) / scale if a > 0 else high - 0.0)
-        return out
+        return [
+            ((raw_cum[a] - raw_cum[a - 1] if a else raw_cum[0]) + alpha) / scale for a in actions
+        ]
 
     def draw(self, raw_cum: list[float], iteration: int, u: float) -> int | None:
         """The action u draws from the smoothed probabilities (None once the hand weights take
