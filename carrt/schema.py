@@ -210,6 +210,30 @@ class CAFrontierConfig:
 
 
 @dataclass
+class CAGoExploreConfig:
+    """conf/planner/ca_go_explore.yaml: CA-RRT's rollouts and prior on Go-Explore."""
+
+    _target_: str = MISSING
+    name: str = MISSING
+    policy: Any = MISSING
+    smoothing: Any = MISSING
+    fallback: list[float] = MISSING
+    rollout_prior: str = MISSING
+    rollouts: int = MISSING
+    rollout_steps: int = MISSING
+    explore_steps: int = MISSING
+    repeat_prob: float = MISSING
+    seen: list[float] = MISSING
+    chosen: list[float] = MISSING
+    chosen_since_new: list[float] = MISSING
+    neighbour_weight: float = MISSING
+    low_level_weight: float = MISSING
+    door_weight: float = MISSING
+    reset_on_update: bool = MISSING
+    doors: str = MISSING  # none | adjacent | all
+
+
+@dataclass
 class BugConfig:
     """conf/bug/*.yaml: the bugs planted in the game (carrt.bugs), one of each kind listed."""
 
@@ -244,6 +268,7 @@ SCHEMAS = {
     ("schema/bug", "bug"): BugConfig,
     ("schema/planner", "frontier"): FrontierConfig,
     ("schema/planner", "ca_frontier"): CAFrontierConfig,
+    ("schema/planner", "ca_go_explore"): CAGoExploreConfig,
 }
 
 

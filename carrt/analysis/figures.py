@@ -41,6 +41,8 @@ PALETTE = {
     "ca_rrt": "#0173b2",
     "hs_rrt": "#cc78bc",
     "go_explore": "#ca9161",
+    # a darker brown beside Go-Explore's; in PALETTE, so that the others keep their colours
+    "ca_go_explore": "#8c564b",
     ORACLE: "#222222",
 }
 # for planners not in PALETTE, in alphabetical order of their names

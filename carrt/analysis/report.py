@@ -181,6 +181,7 @@ EXPLORERS = (
     "go_explore",
     "frontier",
     "ca_rrt",
+    "ca_go_explore",
     "ca_frontier",
     "oracle",
 )

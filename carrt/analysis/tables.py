@@ -51,6 +51,7 @@ PLANNER_ORDER = (
     "hs_rrt",
     "ca_rrt",
     "go_explore",
+    "ca_go_explore",
     "frontier",
     "ca_frontier",
     "oracle",

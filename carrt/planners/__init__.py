@@ -3,7 +3,7 @@
 from carrt.planners.base import ExplorationResult, Planner, Problem
 from carrt.planners.ca_rrt import ca_rrt, ca_rrt_prior_only, ca_rrt_seed_only
 from carrt.planners.frontier import Frontier, RolloutNodes, ca_frontier
-from carrt.planners.go_explore import GoExplore
+from carrt.planners.go_explore import GoExplore, ca_go_explore
 from carrt.planners.oracle import Oracle
 from carrt.planners.priors import ClonedPrior, FixedPrior, LaplaceSmoothing, NoSmoothing, Prior
 from carrt.planners.rrt import RRT
@@ -34,6 +34,7 @@ __all__ = [
     "Sampler",
     "Seeder",
     "ca_frontier",
+    "ca_go_explore",
     "ca_rrt",
     "ca_rrt_prior_only",
     "ca_rrt_seed_only",

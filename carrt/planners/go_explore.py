@@ -31,11 +31,26 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   prior (uniform, or the hand weights).
 
 Every step counts as one iteration, so Go-Explore is compared on the same axis as the RRTs.
+
+CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds them to Frontier:
+
+- **Rollouts as the first cells.** Before the first iteration, CA-RRT's K rollouts of N steps of
+  the cloned policy from the start state (`carrt.planners.frontier.RolloutNodes`: pi_BC itself,
+  the paper's Algorithm 1, line 4, or the smoothed prior); every state they visit is offered to
+  the archive as an explored state is (a new cell joins, a known cell's state is replaced by a
+  better one, its times seen counted). Their steps count in env_steps, not iterations, and what
+  they find counts at iteration 0. Each rollout step is a trace node, so that the path to any
+  state they reach (a bug's report) is the rollout's actions from the start.
+- **The smoothed cloned prior in the exploration phase.** Every new action of an exploration is
+  drawn from the prior at the state the simulator stands at (the cell's state before the first
+  step, then the last step's); with `ClonedPrior` that is the policy's smoothed probabilities
+  for that state's view, the hand weights once the smoothing reaches its cutoff.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from minigrid.core.world_object import Door
@@ -43,7 +58,8 @@ from minigrid.core.world_object import Door
 from carrt.checks import integer
 from carrt.objects import MultiLockDoor
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
-from carrt.planners.priors import FixedPrior, Prior
+from carrt.planners.frontier import RolloutNodes
+from carrt.planners.priors import ClonedPrior, FixedPrior, Prior
 from carrt.planners.trace import GameCrash, Trace
 from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, position
 
@@ -175,7 +191,9 @@ class GoExplore:
     `doors` says which doors' states the cells hold ("none", "adjacent", "all"). `weights` are
     the prior's action weights (None: uniform over minigrid's seven actions); `seen`, `chosen`
     and `chosen_since_new` are (weight, power) pairs of the selection's count terms. `prior`
-    (a `Prior`) replaces `weights` where a planner brings its own (a cloned policy's, say).
+    (a `Prior`) replaces `weights` where a planner brings its own (a cloned policy's, say);
+    it is asked at the state the simulator stands at. `seeder` (optional, CA-Go-Explore: a
+    `RolloutNodes`) offers states to the archive before the first iteration.
     """
 
     def __init__(
@@ -194,6 +212,7 @@ class GoExplore:
         name: str = "go_explore",
         *,
         prior: Prior | None = None,
+        seeder: Any = None,
     ):
         integer("explore_steps", explore_steps, minimum=1)
         if not 0.0 <= repeat_prob < 1.0:
@@ -222,6 +241,7 @@ class GoExplore:
             raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
         self.doors = doors
         self.name = name
+        self.seeder = seeder
 
     def weights(
         self,
@@ -324,18 +344,60 @@ class GoExplore:
                     doors_ahead[other] -= 1
 
         add((root[0], root[1], context(root[3], root[0], root[1])), root, 0, 0)
-        positions_seeded = len(found)
 
         # Planted bugs (Problem.monitor): every stepped state is checked (a door opened in place
         # makes no new cell); with them a run stops once every bug is found, not at saturation.
+        every_bug = monitor is not None and monitor.check(root, 0, list)
+        reset_on_update = self.reset_on_update
+        extras: dict[str, Any] = {}
+        if self.seeder is not None:
+            # the seeder's states, offered to the archive as the loop offers its own (the same
+            # rules, at iteration 0; the loop keeps them inline, where a call a step would
+            # cost): one trace node per distinct state, reached by the rollout's actions
+            node_of = {root: 0}
+            depths = [0]  # per trace node made here, its steps from the start
+
+            def offer(state, parent: int, action: int, terminal: bool, iteration: int):
+                nonlocal every_bug
+                node = node_of.get(state)
+                new = node is None
+                if new:
+                    node = node_of[state] = trace.add(parent, (action,))
+                    depths.append(depths[parent] + 1)
+                length = depths[node]
+                cell = (state[0], state[1], context(state[3], state[0], state[1]))
+                known = archive.get(cell)
+                if known is None:
+                    add(cell, state, node, length, terminal)
+                    where = (state[0], state[1])
+                    if where not in visited and where in cells.door_positions:
+                        passed(where)
+                    found.record(where, iteration)
+                else:
+                    seen[known] += 1
+                    score = score_of(state[3])
+                    if not terminal and better(score, length, state_scores[known], lengths[known]):
+                        states[known] = state
+                        state_scores[known] = score
+                        levels[known] = level_of(state[3])
+                        nodes[known] = node
+                        lengths[known] = length
+                        if reset_on_update:
+                            seen[known] = chosen[known] = since_new[known] = 0
+                if monitor is not None:
+                    every_bug = monitor.check(state, iteration, lambda n=node: trace.path(n))
+                return node if new else None
+
+            extras = self.seeder.seed_nodes(problem, rng, found, offer, node_of, trace.path)
+        positions_seeded = len(found)
+
         stop_saturated = stop_at_saturation and monitor is None
         iteration, episodes, new_cells = 0, 0, 0
         repeat_prob, explore_steps = self.repeat_prob, self.explore_steps
-        reset_on_update = self.reset_on_update
         if monitor is None:
             done = stop_at_saturation and found.saturated
         else:
-            done = monitor.check(root, 0, list) and stop_at_saturation
+            done = every_bug and stop_at_saturation
         while not done and iteration < budget:
             # select a cell, with probability proportional to its weight
             n = len(states)
@@ -355,12 +417,13 @@ class GoExplore:
             actions: list[int] = []
             action = -1
             found_new = False
+            state = start_state  # where the sim stands: the prior is asked there
             for k in range(explore_steps):
                 if iteration >= budget:
                     break
                 iteration += 1
                 if action < 0 or u[1 + 2 * k] >= repeat_prob:
-                    action = draw(None, None, iteration, u[2 + 2 * k])
+                    action = draw(None, state, iteration, u[2 + 2 * k])
                 actions.append(action)
                 try:
                     terminal = sim.step(action)
@@ -419,6 +482,7 @@ class GoExplore:
             saturated_at=found.saturated_at,
             tree_size=len(states),
             extras={
+                **extras,
                 "archive_cells": len(states),
                 "episodes": episodes,
                 "best_score": max(state_scores),
@@ -426,3 +490,29 @@ class GoExplore:
                 **prior.stats(),
             },
         )
+
+
+def ca_go_explore(
+    policy,
+    smoothing,
+    fallback: Sequence[float],
+    rollouts: int,
+    rollout_steps: int,
+    rollout_prior: str = "cloned",
+    name: str = "ca_go_explore",
+    **go_explore: Any,
+) -> GoExplore:
+    """CA-RRT's two ideas on Go-Explore, as `ca_frontier` puts them on Frontier: the cloned
+    policy's rollouts as the archive's first cells, and its smoothed probabilities (the hand
+    weights `fallback` past the cutoff) as the exploration's prior. `go_explore` holds
+    GoExplore's other settings (explore_steps, doors, ...); the prior replaces its weights."""
+    if "weights" in go_explore:
+        raise ValueError(
+            "ca_go_explore draws from the cloned prior, not from weights: its hand weights are "
+            "`fallback`, drawn from once the smoothing reaches its cutoff"
+        )
+    integer("rollouts", rollouts, minimum=0)
+    integer("rollout_steps", rollout_steps, minimum=0)
+    prior = ClonedPrior(policy, smoothing, fallback)
+    seeder = RolloutNodes(prior, rollouts, rollout_steps, rollout_prior)
+    return GoExplore(name=name, prior=prior, seeder=seeder, **go_explore)

@@ -21,4 +21,4 @@ hydra:
     params:
       +bug_map: dual_hallway,sideways,cascading_lock_door,doorkey,unlock_pickup,locked_room
       bug: all
-      planner: rrt,weighted_rrt,ca_rrt,ca_rrt_seed_only,ca_rrt_prior_only,go_explore,frontier,ca_frontier,oracle
+      planner: rrt,weighted_rrt,ca_rrt,ca_rrt_seed_only,ca_rrt_prior_only,go_explore,ca_go_explore,frontier,ca_frontier,oracle

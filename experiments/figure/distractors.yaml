@@ -11,4 +11,4 @@ figure: distractors
 hydra:
   sweeper:
     params:
-      planner: rrt,weighted_rrt,ca_rrt,go_explore,frontier,ca_frontier,oracle
+      planner: rrt,weighted_rrt,ca_rrt,go_explore,ca_go_explore,frontier,ca_frontier,oracle

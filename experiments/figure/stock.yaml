@@ -1,8 +1,9 @@
 # @package _global_
 # Stock minigrid envs, hard ones for exploration, tried as a new user would: every planner on
-# 100 instances of each (not a figure of the paper). CA-RRT and CA-Frontier use the DualHallway
-# demonstration (conf/config.yaml's default demo): what a policy cloned on one game brings to
-# others. HS-RRT is left out: it replays its demonstration on that demonstration's own map.
+# 100 instances of each (not a figure of the paper). CA-RRT, CA-Go-Explore and CA-Frontier use
+# the DualHallway demonstration (conf/config.yaml's default demo): what a policy cloned on one
+# game brings to others. HS-RRT is left out: it replays its demonstration on that
+# demonstration's own map.
 #   python -m carrt.run -m +figure=stock seed='range(100)'
 # (`make figures` runs it after the paper's figures; the output dirs: _base.yaml.)
 defaults:
@@ -21,4 +22,4 @@ hydra:
   sweeper:
     params:
       env.id: MiniGrid-DoorKey-8x8-v0,MiniGrid-FourRooms-v0,MiniGrid-LockedRoom-v0,MiniGrid-MultiRoom-N4-S5-v0,MiniGrid-KeyCorridorS3R3-v0,MiniGrid-ObstructedMaze-1Dlh-v0,MiniGrid-BlockedUnlockPickup-v0,MiniGrid-UnlockPickup-v0
-      planner: rrt,weighted_rrt,ca_rrt,go_explore,frontier,ca_frontier,oracle
+      planner: rrt,weighted_rrt,ca_rrt,go_explore,ca_go_explore,frontier,ca_frontier,oracle
