@@ -36,6 +36,7 @@ PLANNERS = (
     "ca_rrt_prior_only",
     "hs_rrt",
     "go_explore",
+    "ca_go_explore",
     "frontier",
     "ca_frontier",
     "oracle",
