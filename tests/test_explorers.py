@@ -6,6 +6,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import hydra
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
@@ -18,6 +19,11 @@ from carrt.state import FORWARD, LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = tempfile.mkdtemp(prefix="carrt-test-models-")
+
+
+def ca_go_explore() -> GoExplore:
+    """planner=ca_go_explore as its config builds it (the shipped policy)."""
+    return hydra.utils.instantiate(make_cfg("planner=ca_go_explore").planner, _convert_="all")
 
 
 @pytest.fixture(scope="module")
@@ -162,7 +168,7 @@ def test_the_door_bonus_makes_go_explore_pass_the_doors_the_published_selector_m
     assert with_door > plain
 
 
-@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8)])
+@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8), ca_go_explore])
 def test_determinism_by_seed(dual_hallway, make):
     a = make().explore(dual_hallway, np.random.default_rng(3), 3000)
     b = make().explore(dual_hallway, np.random.default_rng(3), 3000)
@@ -216,7 +222,7 @@ class Recorder:
         raise AssertionError("no step crashes on an unbugged map")
 
 
-@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8)])
+@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8), ca_go_explore])
 def test_the_monitor_gets_every_new_state_with_its_exact_path(make):
     problem = Problem.make("CARRT/CascadingLockDoor-v0", 0)
     problem.monitor = Recorder()
@@ -236,7 +242,7 @@ def test_the_monitor_gets_every_new_state_with_its_exact_path(make):
     assert replayed > 5
 
 
-@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8)])
+@pytest.mark.parametrize("make", [Frontier, lambda: GoExplore(explore_steps=8), ca_go_explore])
 def test_a_run_with_a_monitor_stops_when_every_bug_is_found_not_at_saturation(dual_hallway, make):
     dual_hallway.monitor = Recorder(done_after=50)
     try:
@@ -271,6 +277,7 @@ def test_the_stock_figure_sweeps_every_planner_over_eight_stock_envs():
         "weighted_rrt",
         "ca_rrt",
         "go_explore",
+        "ca_go_explore",
         "frontier",
         "ca_frontier",
         "oracle",
@@ -281,7 +288,7 @@ def test_the_stock_figure_sweeps_every_planner_over_eight_stock_envs():
     assert cfg.hydra.sweep.subdir == f"{cfg.env.id}/{cfg.planner.name}/seed={cfg.seed}"
 
 
-@pytest.mark.parametrize("planner", ["frontier", "ca_frontier", "go_explore"])
+@pytest.mark.parametrize("planner", ["frontier", "ca_frontier", "go_explore", "ca_go_explore"])
 def test_the_new_planners_run_through_the_runner(tmp_path, planner):
     record = run(make_cfg(f"planner={planner}", "budget=500", "env=sideways"), tmp_path)
     assert record["planner"] == planner and record["iterations"] <= 500

@@ -32,7 +32,7 @@ def sweep(tmp_path_factory) -> Path:
             "+figure=bugs",
             "seed=range(2)",
             "budget=3000",
-            "planner=weighted_rrt,go_explore,oracle",
+            "planner=weighted_rrt,go_explore,ca_go_explore,oracle",
             f"hydra.sweep.dir={out}",
             "hydra.launcher.n_jobs=2",
         ],
@@ -58,7 +58,7 @@ def found_bugs(sweep: Path) -> list[tuple[Path, dict]]:
 def test_every_found_bug_of_a_sweep_reproduces_with_minigrids_step(sweep, capsys):
     found = found_bugs(sweep)
     runs = list(sweep.rglob(records.RUN_JSON))
-    assert len(runs) == 6 * 3 * 2  # maps x planners x seeds
+    assert len(runs) == 6 * 4 * 2  # maps x planners x seeds
     kinds = {bug["kind"] for _, bug in found}
     assert kinds == {"wall_gap", "softlock", "key_skip", "crash"}
     assert len(found) >= len(runs)  # most runs find several of their four bugs
