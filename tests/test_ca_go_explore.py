@@ -26,7 +26,7 @@ from carrt.planners import (
     ca_go_explore,
 )
 from carrt.planners.base import Discoveries
-from carrt.planners.go_explore import CellAbstraction
+from carrt.planners.go_explore import CellAbstraction, StateClonedPrior
 from carrt.planners.trace import GameCrash
 from carrt.planners.tree import Tree
 from carrt.run import build_problem
@@ -310,3 +310,30 @@ def test_bad_settings_are_refused_naming_the_value_and_the_choices():
     # and through the config
     with pytest.raises(Exception, match=r"rollouts=-3 is not valid"):
         planner("planner.rollouts=-3")
+
+
+@pytest.mark.parametrize("env", ["dual_hallway", "cascading_lock_door"])
+def test_the_prior_kept_by_state_draws_as_the_cloned_prior_does(env):
+    """StateClonedPrior's shortcut (a state's probabilities by the state, not its view's
+    signature) changes no draw and no count of the record."""
+    for seed in range(2):
+        fast, slow = planner(f"env={env}"), planner(f"env={env}")
+        assert isinstance(fast.prior, StateClonedPrior)
+        plain = ClonedPrior(slow.prior.policy, slow.prior.smoothing, slow.prior.fallback.weights)
+        slow.prior = plain
+        slow.seeder = RolloutNodes(plain, slow.seeder.rollouts, slow.seeder.steps)
+        env_id = "CARRT/DualHallway-v0" if env == "dual_hallway" else "CARRT/CascadingLockDoor-v0"
+        a = fast.explore(Problem.make(env_id, seed), np.random.default_rng(seed), 3000, False)
+        b = slow.explore(Problem.make(env_id, seed), np.random.default_rng(seed), 3000, False)
+        assert a.discoveries == b.discoveries and a.env_steps == b.env_steps
+
+        # (the network's misses, and the views an earlier run cached, depend on the order the
+        # two ran: their sum does not)
+        def views(r) -> int:
+            extras = r.extras
+            return extras.pop("bc_view_cache_misses") + extras.pop("bc_view_cache_shared_hits")
+
+        assert views(a) == views(b)
+        a.extras.pop("bc_inference_s")
+        b.extras.pop("bc_inference_s")
+        assert a.extras == b.extras and a.extras["bc_view_cache_hits"] > 100
