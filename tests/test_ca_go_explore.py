@@ -26,7 +26,8 @@ from carrt.planners import (
     ca_go_explore,
 )
 from carrt.planners.base import Discoveries
-from carrt.planners.go_explore import CellAbstraction, StateClonedPrior
+from carrt.planners.go_explore import CellAbstraction
+from carrt.planners.priors import StateClonedPrior
 from carrt.planners.trace import GameCrash
 from carrt.planners.tree import Tree
 from carrt.run import build_problem

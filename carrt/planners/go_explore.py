@@ -59,7 +59,7 @@ from carrt.checks import integer
 from carrt.objects import MultiLockDoor
 from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
 from carrt.planners.frontier import RolloutNodes
-from carrt.planners.priors import ClonedPrior, FixedPrior, Prior
+from carrt.planners.priors import FixedPrior, Prior, StateClonedPrior
 from carrt.planners.trace import GameCrash, Trace
 from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, position
 
@@ -490,34 +490,6 @@ class GoExplore:
                 **prior.stats(),
             },
         )
-
-
-class StateClonedPrior(ClonedPrior):
-    """`ClonedPrior` for a planner that asks it by state, without a node (Go-Explore's steps):
-    each state's cloned probabilities are kept by the state itself, one dict lookup where the
-    view's signature takes several, since exploration returns to the same states again and
-    again. The same draws and the same counts: a state met again is a view the prior's cache
-    holds, so it counts as the hit the signature's lookup would have counted. Asked with a node
-    (the rollouts'), it is ClonedPrior."""
-
-    def __init__(self, policy, smoothing, fallback: Sequence[float]):
-        super().__init__(policy, smoothing, fallback)
-        self._until = smoothing.switch_at()  # the first iteration of the hand weights
-
-    def start(self, problem: Problem) -> None:
-        super().start(problem)
-        self._by_state: dict = {}
-
-    def draw(self, node: int | None, state, iteration: int, u: float) -> int:
-        if node is not None or iteration >= self._until:
-            return super().draw(node, state, iteration, u)
-        raw = self._by_state.get(state)
-        if raw is None:
-            raw = self._by_state[state] = self.raw(state)
-        else:
-            self.hits += 1
-        action = self.smoothing.draw(raw, iteration, u)
-        return self.fallback.draw(node, state, iteration, u) if action is None else action
 
 
 def ca_go_explore(

@@ -310,3 +310,27 @@ class ClonedPrior(Prior):
             "bc_inference_s": round(self.inference_s, 4),
             "bc_switch_iteration": None if self._switch == float("inf") else self._switch,
         }
+
+
+class StateClonedPrior(ClonedPrior):
+    """`ClonedPrior` for a planner that asks it by state, without a node (Go-Explore's steps):
+    each state's cloned probabilities are kept by the state itself, one dict lookup where the
+    view's signature takes several, since exploration returns to the same states again and
+    again. The same draws and the same counts: a state met again is a view the prior's cache
+    holds, so it counts as the hit the signature's lookup would have counted. Asked with a node
+    (the rollouts'), it is ClonedPrior."""
+
+    def start(self, problem: Problem) -> None:
+        super().start(problem)
+        self._by_state: dict = {}
+
+    def draw(self, node: int | None, state, iteration: int, u: float) -> int:
+        if node is not None or iteration >= self._switch:
+            return super().draw(node, state, iteration, u)
+        raw = self._by_state.get(state)
+        if raw is None:
+            raw = self._by_state[state] = self.raw(state)
+        else:
+            self._unkept += 1  # a look-up of no node, which `hits` counts
+        action = self.smoothing.draw(raw, iteration, u)
+        return self.fallback.draw(node, state, iteration, u) if action is None else action
