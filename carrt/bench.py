@@ -127,7 +127,8 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     Every planner is timed as a sweep worker runs it: each timed run is on a map new to the
     process, after the planner has run on three other maps. A planner with a cloned policy then
     pays for the views its cache has not met on that map (printed beside it), as it does in a
-    sweep, and not for the process's first views (the ca_rrt section times those)."""
+    sweep, and not for the process's first views (the ca_rrt section times those). Such a
+    planner is timed once more on the same maps, met before: what those views cost it."""
     from carrt.planners.naive import NaiveRRT
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
@@ -176,6 +177,13 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     for s in timed_on:  # interleaved over planners, so that drift hits them alike
         for name, planner in planners.items():
             rows[name].append(timed(planner, probs[s], budget, s))
+    # and the planners with a cloned policy once more on the same maps, now met before: every
+    # view of them known to the policy (what the first pass paid for them, beside it)
+    cloned = [name for name, runs in rows.items() if "bc_view_cache_misses" in runs[0][1].extras]
+    again = {name: [] for name in cloned}
+    for s in timed_on:
+        for name in cloned:
+            again[name].append(timed(planners[name], probs[s], budget, s)[0])
     # "x oracle": the median saturation iteration (stopping there) over the oracle's, same
     # instances and streams
     saturation = {
@@ -207,6 +215,10 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
             f"{ratio:6.1f}x oracle"
             + (f"   {statistics.median(views):4.0f} views through the network" if views else "")
         )
+        if name in again:
+            print(
+                f"  {'':17s} {iters / statistics.median(again[name]):9,.0f} on the maps met before"
+            )
         if rate < goal:
             below.append(name)
     print(
