@@ -291,10 +291,9 @@ class FirstPersonView:
 
         Of the Simulator's current state, or of `state`, a state of this map, wherever the
         Simulator stands: a view is a function of the state and the map's static part alone."""
-        # What decides the window on this map: where the agent stands and faces, and which
-        # objects are in the window or in its hands, each where it is and in what state.
-        # Another state with the same surroundings finds its signature by that key, in a few
-        # Python operations instead of cutting the window out again.
+        # Keyed by the pose, the codes of the fixed objects its window can hold
+        # (`_fixed_getter`) and the movable objects' codes: a few operations a state. A key new
+        # to the map finds its signature by what is in its window (`_signature_of`).
         x, y, d, codes = self.sim.snapshot() if state is None else state
         pose = (y * self._width + x) * 4 + d
         getter = self._fixed_in_sight[pose]
@@ -311,7 +310,7 @@ class FirstPersonView:
     def _fixed_getter(self, x: int, y: int, d: int):
         """The getter of the codes of the fixed objects in the window of pose (x, y, d)."""
         dx, dy = self._corner_offsets[d]
-        x0, y0, size, width = x + dx, y + dy, self.size, self.sim.width
+        x0, y0, size, width = x + dx, y + dy, self.size, self._width
         start = self.sim.snapshot()[3]  # fixed objects never move: any state says where
         slots = []
         for slot in self._fixed:
