@@ -15,7 +15,9 @@ runs are grouped by (env, env_id, planner). Written, atomically, into the first 
   against weighted RRT (the paper's headline);
 - `comparisons.csv` (and lines in `summary.md`): every planner against weighted RRT in the same
   env, with a bootstrap CI of the difference in median saturation iterations and the
-  probability that a random run of one saturates before a random run of the other.
+  probability that a random run of one saturates before a random run of the other;
+- `explorers.csv` (and lines in `summary.md`): each planner with CA-RRT's ideas on an explorer
+  (ca_frontier, ca_go_explore) against that explorer, compared the same way.
 
 The rules (percentiles with unsaturated runs, the censoring of the bootstrap, CascadingLockDoor's
 first locked door) are in `carrt.analysis.tables` and in summary.md's footer.

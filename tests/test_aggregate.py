@@ -244,6 +244,42 @@ def test_comparisons_against_weighted_rrt_name_their_runs(tmp_path):
     assert "weighted_rrt" not in a.comparisons["planner"].tolist()
 
 
+def test_each_cloned_explorer_is_compared_with_its_explorer_pair_by_pair(tmp_path):
+    """Does behaviour cloning help a strong explorer (issue #13): ca_frontier against frontier
+    and ca_go_explore against go_explore, on the same instances, written to explorers.csv and
+    summary.md and shown in the report."""
+    from carrt.analysis import report, summary
+
+    for seed in range(6):
+        make_run(tmp_path, "dual_hallway", "frontier", seed, saturating(600 + 10 * seed), 9000)
+        make_run(tmp_path, "dual_hallway", "ca_frontier", seed, saturating(400 + seed), 9000)
+        make_run(tmp_path, "dual_hallway", "go_explore", seed, saturating(8000 - seed), 9000)
+        make_run(tmp_path, "dual_hallway", "weighted_rrt", seed, saturating(5000 + seed), 9000)
+    make_run(tmp_path, "dual_hallway", "ca_go_explore", 0, [0, 5], 9000, reachable=3)  # unsaturated
+    for seed in range(1, 6):
+        make_run(tmp_path, "dual_hallway", "ca_go_explore", seed, saturating(6000 + seed), 9000)
+    a = tables.aggregate([tmp_path])
+    frontier = row(a.explorers, planner="ca_frontier")
+    assert frontier["baseline"] == "frontier" and frontier["paired"]
+    assert frontier["p50"] == 402.5 and frontier["baseline_p50"] == 625
+    assert frontier["reduction"] == pytest.approx(1 - 402.5 / 625)
+    assert frontier["prob_first"] == 1.0
+    go = row(a.explorers, planner="ca_go_explore")
+    assert go["baseline"] == "go_explore" and go["not_reached"] == 1
+    # instance 0: ca_go_explore never saturates, go_explore does: 5 of 6 pairs won
+    assert go["prob_first"] == pytest.approx(5 / 6)
+    # the comparisons with the baseline are left as they were
+    assert set(a.comparisons["baseline"]) == {"weighted_rrt"}
+    summary.write(a, tmp_path / "agg")
+    text = (tmp_path / "agg" / "summary.md").read_text()
+    assert "**ca_frontier** (6 runs) vs frontier (6 runs)" in text
+    assert tables.read_csv(tmp_path / "agg" / tables.EXPLORERS_CSV).shape[0] == 2
+    built = report.build(tmp_path / "agg", tmp_path / "none", tmp_path / "out", "cmd")
+    reduction = f"{1 - 402.5 / 625:.0%}"
+    assert f"| dual_hallway | ca_frontier vs frontier | 402 vs 625 | {reduction} [" in built
+    assert "| dual_hallway | ca_go_explore vs go_explore |" in built
+
+
 def test_cascading_lock_door_first_locked_door_milestone(tmp_path):
     # reaches its 37th position at iteration 900 (room 1 holds 36), never saturates (74)
     found = [0] + list(range(1, 36)) + [900, 950]

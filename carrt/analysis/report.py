@@ -1,10 +1,10 @@
 """REPORT.md, the reproduction report, made from an aggregate dir.
 
 The top of `carrt.analysis`: imports `runs`, `tables` and `markdown` below it. Reads
-`summary.csv` and `comparisons.csv` of an aggregated experiment dir (`make figures` writes
-them) and writes REPORT.md: our numbers beside the paper's, the figures, and a discussion whose
-every number is computed here. Nothing in it is typed in but the paper's own numbers (`PAPER`,
-from its Sec. V; docs/ARCHITECTURE.md lists them too) and the static prose of
+`summary.csv`, `comparisons.csv` and `explorers.csv` of an aggregated experiment dir (`make
+figures` writes them) and writes REPORT.md: our numbers beside the paper's, the figures, and a
+discussion whose every number is computed here. Nothing in it is typed in but the paper's own
+numbers (`PAPER`, from its Sec. V; docs/ARCHITECTURE.md lists them too) and the static prose of
 `templates/report_differences.md`. `python -m carrt.report` is its command line
 (`carrt/report.py`).
 
@@ -31,7 +31,14 @@ from carrt.analysis import bugs as bug_report
 from carrt.analysis import markdown as md
 from carrt.analysis import reproduction
 from carrt.analysis.runs import find_run_dirs
-from carrt.analysis.tables import BASELINE, COMPARISONS_CSV, METHOD, SUMMARY_CSV, read_csv
+from carrt.analysis.tables import (
+    BASELINE,
+    COMPARISONS_CSV,
+    EXPLORERS_CSV,
+    METHOD,
+    SUMMARY_CSV,
+    read_csv,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 # what makes the runs: the package, its configs, the experiments and the command that sweeps
@@ -217,6 +224,37 @@ def explorers_table(every: pd.DataFrame) -> list[str]:
     ]
 
 
+def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
+    """Per env, each planner with CA-RRT's ideas against the explorer it puts them on
+    (`tables.explorers_frame`): does behaviour cloning still help a strong explorer?"""
+    if explorers.empty:
+        return []
+    rows = []
+    for _, c in explorers.iterrows():
+        where = c.env if c.env != "minigrid" else c.env_id.removeprefix("MiniGrid-")
+        prob = (
+            f"{md.probability(c.prob_first)} [{md.probability(c.prob_ci_low)}, "
+            f"{md.probability(c.prob_ci_high)}]"
+        )
+        rows.append(
+            [
+                where,
+                f"{c.planner} vs {c.baseline}",
+                f"{_iters(c.p50)} vs {_iters(c.baseline_p50)}",
+                reproduction.reduction_text(c),
+                prob,
+            ]
+        )
+    return [
+        "",
+        *md.template("report_explorer_gains"),
+        "",
+        *md.table(
+            ["env", "planners", "medians", "fewer iterations [95% CI]", "P(first) [95% CI]"], rows
+        ),
+    ]
+
+
 def build(
     agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
 ) -> str:
@@ -305,6 +343,8 @@ def build(
     lines += reproduction.sensitivity_table(sensitivity, shown)
     lines += reproduction.policies_table(every, comparisons)
     lines += explorers_table(every)
+    if (agg_dir / EXPLORERS_CSV).is_file():
+        lines += explorer_gains_table(read_csv(agg_dir / EXPLORERS_CSV))
     lines += ["## Every planner", "", *md.table(header, rows), "## Figures", ""]
     fig_out = out / "figures"
     for env in ORDER:

@@ -1,5 +1,5 @@
 """summary.md, and an aggregate dir written whole: curves.parquet, summary.csv/.md,
-comparisons.csv.
+comparisons.csv, explorers.csv.
 
 Imports `tables` and `markdown` below it (and `stats` for the bootstrap's settings). The rules
 for reading the tables are the footer, `templates/summary_footer.md`.
@@ -20,6 +20,7 @@ from carrt.analysis.tables import (
     BASELINE,
     COMPARISONS_CSV,
     CURVES,
+    EXPLORERS_CSV,
     INPUTS,
     OUTPUTS,
     REGION,
@@ -183,6 +184,13 @@ def document(agg: Aggregate, command: str) -> str:
             what = "saturation" if metric == "saturation" else f"the {metric}"
             lines += [f"Against {BASELINE}, iterations to {what} (95% bootstrap CIs):", ""]
             lines += [comparison_line(row) for _, row in c.iterrows()] + [""]
+        ons = agg.explorers
+        if not ons.empty:
+            ons = ons[(ons["env"] == env) & (ons["env_id"] == env_id)]
+        if not ons.empty:
+            head = "CA-RRT's ideas on an explorer, against that explorer (95% bootstrap CIs):"
+            lines += [head, ""]
+            lines += [comparison_line(row) for _, row in ons.iterrows()] + [""]
     footer = md.template(
         "summary_footer", baseline=BASELINE, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED
     )
@@ -202,5 +210,6 @@ def write(agg: Aggregate, out: Path, command: str = "python -m carrt.aggregate")
     records.atomic_write(targets[CURVES], lambda t: agg.curves.to_parquet(t, index=False))
     records.atomic_write(targets[SUMMARY_CSV], lambda t: agg.summary.to_csv(t, index=False))
     records.atomic_write(targets[COMPARISONS_CSV], lambda t: agg.comparisons.to_csv(t, index=False))
+    records.atomic_write(targets[EXPLORERS_CSV], lambda t: agg.explorers.to_csv(t, index=False))
     records.atomic_write(targets[SUMMARY_MD], lambda t: t.write_text(text))
     return list(targets.values())

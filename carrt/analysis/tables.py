@@ -19,6 +19,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -71,7 +72,11 @@ CURVES = "curves.parquet"
 SUMMARY_CSV = "summary.csv"
 SUMMARY_MD = "summary.md"
 COMPARISONS_CSV = "comparisons.csv"
-OUTPUTS = (CURVES, SUMMARY_CSV, SUMMARY_MD, COMPARISONS_CSV)
+EXPLORERS_CSV = "explorers.csv"
+OUTPUTS = (CURVES, SUMMARY_CSV, SUMMARY_MD, COMPARISONS_CSV, EXPLORERS_CSV)
+# CA-RRT's two ideas (rollouts as the first states, the smoothed prior) on an explorer -> the
+# explorer without them: what `explorers_frame` compares (issue #13)
+ON_EXPLORER = {"ca_frontier": "frontier", "ca_go_explore": "go_explore"}
 INPUTS = (records.RUN_JSON, records.DISCOVERIES, records.COVERAGE)  # never among OUTPUTS
 
 CURVE_COLUMNS = [
@@ -94,6 +99,7 @@ class Aggregate:
     curves: pd.DataFrame
     summary: pd.DataFrame
     comparisons: pd.DataFrame
+    explorers: pd.DataFrame = field(default_factory=pd.DataFrame)  # `explorers_frame`
     inputs: list[Path] = field(default_factory=list)
     skipped: list[Path] = field(default_factory=list)
 
@@ -416,46 +422,67 @@ def comparisons_frame(runs: pd.DataFrame) -> pd.DataFrame:
                 base = g[g["planner"] == baseline]
                 if planner == baseline or base.empty:
                     continue
-                other, base, paired = paired_samples(other, base)
-                censor = int(max(other["budget"].max(), base["budget"].max())) + 1
-                a = np.minimum(other[column].to_numpy(), censor)
-                b = np.minimum(base[column].to_numpy(), censor)
-                if paired and len(a) > len(b):  # several runs per instance: its row of them
-                    a = a.reshape(len(b), -1)
-                stats = bootstrap_comparison(a, b, paired=paired)
-                rows.append(
-                    {
-                        "env": env,
-                        "env_id": env_id,
-                        "metric": metric,
-                        "planner": planner,
-                        "baseline": baseline,
-                        "paired": paired,
-                        "runs": a.size,
-                        "baseline_runs": len(b),
-                        "not_reached": int((a == censor).sum()),
-                        "baseline_not_reached": int((b == censor).sum()),
-                        "censored_at": censor,
-                        # which median rests on runs that did not get there (a bound then)
-                        "median_censored": _censored(a, b, censor),
-                        "p50": stats["median_a"],
-                        "baseline_p50": stats["median_b"],
-                        "p50_diff": stats["diff"],
-                        "diff_ci_low": stats["diff_ci_low"],
-                        "diff_ci_high": stats["diff_ci_high"],
-                        "reduction": stats["reduction"],
-                        "reduction_ci_low": stats["reduction_ci_low"],
-                        "reduction_ci_high": stats["reduction_ci_high"],
-                        "prob_first": stats["prob_a_first"],
-                        "prob_ci_low": stats["prob_ci_low"],
-                        "prob_ci_high": stats["prob_ci_high"],
-                        "resamples": BOOTSTRAP_RESAMPLES,
-                        "bootstrap_seed": BOOTSTRAP_SEED,
-                    }
-                )
+                rows.append(_compared(env, env_id, metric, column, planner, other, baseline, base))
     if not rows:
         return pd.DataFrame(columns=["env", "env_id", "metric", "planner", "baseline"])
     return sort_frame(pd.DataFrame(rows))
+
+
+def explorers_frame(runs: pd.DataFrame) -> pd.DataFrame:
+    """Each planner that puts CA-RRT's two ideas on an explorer against that explorer
+    (`ON_EXPLORER`), in every env both ran, on saturation: does behaviour cloning still help
+    a strong explorer? Compared as `comparisons_frame` compares (pair by pair on the same
+    instances, unsaturated runs censored)."""
+    rows = []
+    for (env, env_id), g in runs.groupby(["env", "env_id"], sort=False):
+        for planner, explorer in ON_EXPLORER.items():
+            other, base = g[g["planner"] == planner], g[g["planner"] == explorer]
+            if not other.empty and not base.empty:
+                args = (planner, other, explorer, base)
+                rows.append(_compared(env, env_id, "saturation", "saturated_at", *args))
+    if not rows:
+        return pd.DataFrame(columns=["env", "env_id", "metric", "planner", "baseline"])
+    return sort_frame(pd.DataFrame(rows))
+
+
+def _compared(env, env_id, metric, column, planner, other, baseline, base) -> dict[str, Any]:
+    """One row of `comparisons_frame`: `planner`'s runs (`other`) against `baseline`'s (`base`)
+    on `column`."""
+    other, base, paired = paired_samples(other, base)
+    censor = int(max(other["budget"].max(), base["budget"].max())) + 1
+    a = np.minimum(other[column].to_numpy(), censor)
+    b = np.minimum(base[column].to_numpy(), censor)
+    if paired and len(a) > len(b):  # several runs per instance: its row of them
+        a = a.reshape(len(b), -1)
+    stats = bootstrap_comparison(a, b, paired=paired)
+    return {
+        "env": env,
+        "env_id": env_id,
+        "metric": metric,
+        "planner": planner,
+        "baseline": baseline,
+        "paired": paired,
+        "runs": a.size,
+        "baseline_runs": len(b),
+        "not_reached": int((a == censor).sum()),
+        "baseline_not_reached": int((b == censor).sum()),
+        "censored_at": censor,
+        # which median rests on runs that did not get there (a bound then)
+        "median_censored": _censored(a, b, censor),
+        "p50": stats["median_a"],
+        "baseline_p50": stats["median_b"],
+        "p50_diff": stats["diff"],
+        "diff_ci_low": stats["diff_ci_low"],
+        "diff_ci_high": stats["diff_ci_high"],
+        "reduction": stats["reduction"],
+        "reduction_ci_low": stats["reduction_ci_low"],
+        "reduction_ci_high": stats["reduction_ci_high"],
+        "prob_first": stats["prob_a_first"],
+        "prob_ci_low": stats["prob_ci_low"],
+        "prob_ci_high": stats["prob_ci_high"],
+        "resamples": BOOTSTRAP_RESAMPLES,
+        "bootstrap_seed": BOOTSTRAP_SEED,
+    }
 
 
 def aggregate(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate:
@@ -473,6 +500,7 @@ def aggregate(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate
         curves=curves_frame(runs, grid),
         summary=summary_frame(pooled),
         comparisons=comparisons_frame(pooled),
+        explorers=explorers_frame(pooled),
         inputs=dirs,
         skipped=skipped,
     )
@@ -491,7 +519,8 @@ def load(
 ) -> Aggregate:
     """The aggregate of `dirs`: recomputed from their run dirs (the records are the source of
     truth), or, where they hold none or `from_aggregate` says so, read from aggregate dirs
-    (curves.parquet, summary.csv, comparisons.csv, as `carrt.aggregate` wrote them)."""
+    (curves.parquet, summary.csv, comparisons.csv, explorers.csv, as `carrt.aggregate` wrote
+    them)."""
     dirs = [Path(d) for d in dirs]
     for d in dirs:
         if not d.is_dir():
@@ -520,4 +549,5 @@ def load(
         curves=sort_frame(curves),
         summary=both(SUMMARY_CSV),
         comparisons=both(COMPARISONS_CSV),
+        explorers=both(EXPLORERS_CSV),
     )
