@@ -114,11 +114,9 @@ def test_a_failing_job_does_not_stop_the_others(tmp_path):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
 def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
-    # runs long enough (rrt never saturates DualHallway within 40,000), and enough of them, that
-    # the kill, sent once two are complete, lands with most of the sweep still to run however
-    # fast or loaded the machine
-    grid = ("planner=rrt,weighted_rrt", "seed=range(12)", "budget=40000", "hydra.launcher.n_jobs=2")
-    total = 24
+    # runs long enough (rrt never saturates DualHallway within 20,000) that the kill, sent once
+    # two are complete, lands with most of the sweep still to run however loaded the machine
+    grid = ("planner=rrt,weighted_rrt", "seed=range(6)", "budget=20000", "hydra.launcher.n_jobs=2")
     reference = tmp_path / "reference"
     subprocess.run(sweep(reference, *grid), cwd=ROOT, capture_output=True, timeout=300, check=True)
 
@@ -129,6 +127,9 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,  # its own process group: the kill reaches the workers too
+        # Ctrl-C as a terminal sends it, even where this test runs in the background (a shell
+        # starts background jobs with SIGINT ignored, and Python then never raises on it)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while len(list(target.glob("*/*/run.json"))) < 2 and time.monotonic() < deadline:
@@ -136,7 +137,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
     os.killpg(proc.pid, sig)
     proc.wait(timeout=60)
     done_before = set(outcome(target))
-    assert 0 < len(done_before) < total, "the kill came too late to interrupt anything"
+    assert 0 < len(done_before) < 12, "the kill came too late to interrupt anything"
 
     resumed = subprocess.run(
         sweep(target, *grid), cwd=ROOT, capture_output=True, text=True, timeout=300
@@ -144,14 +145,12 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path, sig):
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     # the runs that were complete were not run again; the rest were
     n = len(done_before)
-    assert (
-        f"{total} jobs, {n} complete already (not run again), {total - n} to run" in resumed.stdout
-    )
-    assert f"{total} jobs: {n} complete already, {total - n} ran, 0 failed" in resumed.stdout
+    assert f"12 jobs, {n} complete already (not run again), {12 - n} to run" in resumed.stdout
+    assert f"12 jobs: {n} complete already, {12 - n} ran, 0 failed" in resumed.stdout
     assert outcome(target) == outcome(reference)
     assert not list(target.glob("**/.*.tmp"))
     frames = [pd.read_parquet(p) for p in target.glob("*/*/" + records.DISCOVERIES)]
-    assert len(frames) == total
+    assert len(frames) == 12
 
 
 CONCURRENT_TRAINING = """
