@@ -224,6 +224,11 @@ def explorers_table(every: pd.DataFrame) -> list[str]:
     ]
 
 
+def _censored_iters(value: float, comparison: pd.Series) -> str:
+    """A median of a comparison: beyond the budget where it is the censoring value."""
+    return ">budget" if value >= comparison.censored_at else _iters(value)
+
+
 def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
     """Per env, each planner with CA-RRT's ideas against the explorer it puts them on
     (`tables.explorers_frame`): does behaviour cloning still help a strong explorer?"""
@@ -240,7 +245,7 @@ def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
             [
                 where,
                 f"{c.planner} vs {c.baseline}",
-                f"{_iters(c.p50)} vs {_iters(c.baseline_p50)}",
+                f"{_censored_iters(c.p50, c)} vs {_censored_iters(c.baseline_p50, c)}",
                 reproduction.reduction_text(c),
                 prob,
             ]
