@@ -17,6 +17,7 @@ from hydra import compose, initialize_config_dir
 
 from carrt.planners import (
     ClonedPrior,
+    Frontier,
     GoExplore,
     LaplaceSmoothing,
     Prior,
@@ -185,6 +186,9 @@ class Route(Prior):
     def draw(self, node, state, iteration, u) -> int:
         return 1  # the exploration's: right (never used before the rollout's end)
 
+    def action_weights(self, node, state, iteration, actions) -> list[float]:
+        return [1.0] * len(actions)  # (Frontier's order: the seed's alone)
+
     def draw_cloned(self, node, state, iteration, u) -> int:
         self.k += 1
         return self.route[self.k - 1] if self.k <= len(self.route) else 0
@@ -221,18 +225,23 @@ def replays(problem: Problem, actions: list[int]):
     return sim.snapshot()
 
 
+@pytest.mark.parametrize("make", [GoExplore, Frontier])
+@pytest.mark.parametrize("extra", [5, 0])
 @pytest.mark.parametrize("kind", ["crash", "wall_gap"])
-def test_a_bug_a_rollout_meets_is_found_at_iteration_zero_by_its_route(kind):
+def test_a_bug_a_rollout_meets_is_found_at_iteration_zero_by_its_route(kind, extra, make):
+    """Found on the rollout's way, or (extra = 0) by its very last step: either way the run
+    stops before its first iteration, every bug found (ca_go_explore's and ca_frontier's
+    seeding)."""
     problem, bug = bugged(kind)
     route = route_to(problem, bug)
     prior = Route(route)
-    seeder = RolloutNodes(prior, 1, len(route) + 5)
-    result = GoExplore(prior=prior, seeder=seeder).explore(problem, np.random.default_rng(0), 100)
+    seeder = RolloutNodes(prior, 1, len(route) + extra)
+    result = make(prior=prior, seeder=seeder).explore(problem, np.random.default_rng(0), 100)
     (entry,) = problem.monitor.report()
     assert entry["found_at"] == 0 and entry["actions"] == route
     assert result.iterations == 0  # its one bug found: the run stops before the first
     if kind == "crash":  # the rollout went on from the state before the crash (a step too)
-        assert result.env_steps == len(route) + 5
+        assert result.env_steps == len(route) + extra
         replays(problem, entry["actions"][:-1])
         with pytest.raises(GameCrash):  # the report ends with the step that crashes
             problem.sim.step(entry["actions"][-1])
@@ -246,6 +255,8 @@ def test_every_state_met_through_rollout_cells_has_its_exact_path():
     problem = Problem.make("CARRT/CascadingLockDoor-v0", 0)
 
     class Paths:
+        done = False  # never every bug: there is none
+
         def __init__(self) -> None:
             self.checked: list = []
 

@@ -218,6 +218,10 @@ class Recorder:
         # "every planted bug found" after done_after checks
         return self.done_after is not None and len(self.checked) >= self.done_after
 
+    @property
+    def done(self) -> bool:  # (the monitor's contract: every bug found, at any time)
+        return self.done_after is not None and len(self.checked) >= self.done_after
+
     def crashed(self, iteration, path) -> bool:  # no crash on an unbugged map
         raise AssertionError("no step crashes on an unbugged map")
 

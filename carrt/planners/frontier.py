@@ -484,8 +484,8 @@ class Frontier:
         iteration = 0
         if monitor is None:
             done = stop_at_saturation and found.saturated
-        else:
-            done = stop_at_saturation and bool(bugs_found)
+        else:  # (a crash while seeding may have been the last bug: the monitor knows)
+            done = stop_at_saturation and monitor.done
         heappop, heappush = heapq.heappop, heapq.heappush
         restore, step, snapshot = sim.restore, sim.step, sim.snapshot
         record = found.record

@@ -347,7 +347,8 @@ class GoExplore:
 
         # Planted bugs (Problem.monitor): every stepped state is checked (a door opened in place
         # makes no new cell); with them a run stops once every bug is found, not at saturation.
-        every_bug = monitor is not None and monitor.check(root, 0, list)
+        if monitor is not None:
+            monitor.check(root, 0, list)
         reset_on_update = self.reset_on_update
         extras: dict[str, Any] = {}
         if self.seeder is not None:
@@ -358,7 +359,6 @@ class GoExplore:
             depths = [0]  # per trace node made here, its steps from the start
 
             def offer(state, parent: int, action: int, terminal: bool, iteration: int):
-                nonlocal every_bug
                 node = node_of.get(state)
                 new = node is None
                 if new:
@@ -385,7 +385,7 @@ class GoExplore:
                         if reset_on_update:
                             seen[known] = chosen[known] = since_new[known] = 0
                 if monitor is not None:
-                    every_bug = monitor.check(state, iteration, lambda n=node: trace.path(n))
+                    monitor.check(state, iteration, lambda n=node: trace.path(n))
                 return node if new else None
 
             extras = self.seeder.seed_nodes(problem, rng, found, offer, node_of, trace.path)
@@ -396,8 +396,8 @@ class GoExplore:
         repeat_prob, explore_steps = self.repeat_prob, self.explore_steps
         if monitor is None:
             done = stop_at_saturation and found.saturated
-        else:
-            done = every_bug and stop_at_saturation
+        else:  # (a crash while seeding may have been the last bug: the monitor knows)
+            done = stop_at_saturation and monitor.done
         while not done and iteration < budget:
             # select a cell, with probability proportional to its weight
             n = len(states)
