@@ -124,11 +124,13 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
     instance and random stream, so that both do exactly the same expansions; one core.
 
-    Every planner is timed as a sweep worker runs it: each timed run is on a map new to the
-    process, after the planner has run on three other maps. A planner with a cloned policy then
-    pays for the views its cache has not met on that map (printed beside it), as it does in a
-    sweep, and not for the process's first views (the ca_rrt section times those). Such a
-    planner is timed once more on the same maps, met before: what those views cost it."""
+    Every planner is timed as a sweep of it alone runs it: each timed run is on a map new to
+    the process, after the planner has run on three other maps. Each planner has maps of its
+    own, so that no planner meets a map another has run (the cloned policies share their cache
+    of views, and a map's Problem its first-person view's tables). A planner with a cloned
+    policy then pays for the views its cache has not met on that map (printed beside it), as it
+    does in a sweep, and not for the process's first views (the ca_rrt section times those).
+    Such a planner is timed once more on its maps, met before: what those views cost it."""
     from carrt.planners.naive import NaiveRRT
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
@@ -142,9 +144,12 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     weighted = planners["weighted_rrt"]
     naive = NaiveRRT(weighted.prior.weights)
     seeds = (0, 1, 2)  # the like-for-like and "x oracle" instances
-    warm_up = (100, 101, 102)  # what every planner runs before it is timed
-    timed_on = (0, 1, 2, 3, 4, 5)  # each timed once per planner, new to the process
-    probs = {s: Problem.make(env_id, s) for s in (*timed_on, *warm_up)}
+    probs = {s: Problem.make(env_id, s) for s in seeds}
+    # per planner, the three maps it runs before it is timed and the six it is timed on, once
+    # each, new to the process: its own, from instance 1000 on
+    warm_up = {name: [1000 + 10 * k + i for i in range(3)] for k, name in enumerate(planners)}
+    timed_on = {name: [1003 + 10 * k + i for i in range(6)] for k, name in enumerate(planners)}
+    maps = {s: Problem.make(env_id, s) for name in planners for s in warm_up[name] + timed_on[name]}
     # as carrt.run does before its first run: what exists now (torch, the policies, the
     # problems) out of the collector's sight, so that a full collection during a run walks
     # what the run made, not the whole process
@@ -167,23 +172,25 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     print(f"  ratio                          {slow / fast:12.1f}x")
 
     print(
-        f"\n== planners on {env_id}, budget {budget} (full budget), median of instances "
-        f"{timed_on[0]}-{timed_on[-1]}, each new to the process after three others =="
+        f"\n== planners on {env_id}, budget {budget} (full budget), median of six instances "
+        "each, every one new to the process after three others (instances 1000 on) =="
     )
-    for planner in planners.values():
-        for s in warm_up:
-            timed(planner, probs[s], budget, s)
+    for name, planner in planners.items():
+        for s in warm_up[name]:
+            timed(planner, maps[s], budget, s)
     rows = {name: [] for name in planners}
-    for s in timed_on:  # interleaved over planners, so that drift hits them alike
+    for k in range(6):  # interleaved over planners, so that drift hits them alike
         for name, planner in planners.items():
-            rows[name].append(timed(planner, probs[s], budget, s))
-    # and the planners with a cloned policy once more on the same maps, now met before: every
+            s = timed_on[name][k]
+            rows[name].append(timed(planner, maps[s], budget, s))
+    # and the planners with a cloned policy once more on their maps, now met before: every
     # view of them known to the policy (what the first pass paid for them, beside it)
     cloned = [name for name, runs in rows.items() if "bc_view_cache_misses" in runs[0][1].extras]
     again = {name: [] for name in cloned}
-    for s in timed_on:
+    for k in range(6):
         for name in cloned:
-            again[name].append(timed(planners[name], probs[s], budget, s)[0])
+            s = timed_on[name][k]
+            again[name].append(timed(planners[name], maps[s], budget, s)[0])
     # "x oracle": the median saturation iteration (stopping there) over the oracle's, same
     # instances and streams
     saturation = {

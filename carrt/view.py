@@ -191,12 +191,14 @@ class FirstPersonView:
         self._placed: dict[tuple[int, ...], tuple[list[tuple[int, int, int]], int | None]] = {}
         # Objects that cannot be picked up (doors) never move: minigrid moves an object only by
         # pickup and drop. Which of them a window holds is a function of the pose alone, so
-        # `signature` keys a view by the pose, the codes of those objects and the movable ones
-        # in sight, without walking every object. A hidden object (in a box) counts as movable.
+        # `signature` keys a view by the pose, the codes of those objects and every movable
+        # object's code, without walking every object. An object in a box counts as movable
+        # (it appears where the box was), as does any not on the grid when the view is made.
+        inside = {id(obj.contains) for obj in sim.objects if obj.contains is not None}
         self._movable = [
             slot
             for slot, (obj, code) in enumerate(zip(sim.objects, sim.snapshot()[3], strict=True))
-            if obj.can_pickup() or code >> STATE_BITS < LOC_GRID
+            if obj.can_pickup() or id(obj) in inside or code >> STATE_BITS < LOC_GRID
         ]
         self._fixed = [slot for slot in range(len(sim.objects)) if slot not in self._movable]
         # per pose ((y * width + x) * 4 + d): the fixed objects' slots in its window, as a

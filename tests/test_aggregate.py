@@ -277,7 +277,22 @@ def test_each_cloned_explorer_is_compared_with_its_explorer_pair_by_pair(tmp_pat
     built = report.build(tmp_path / "agg", tmp_path / "none", tmp_path / "out", "cmd")
     reduction = f"{1 - 402.5 / 625:.0%}"
     assert f"| dual_hallway | ca_frontier vs frontier | 402 vs 625 | {reduction} [" in built
-    assert "| dual_hallway | ca_go_explore vs go_explore |" in built
+    # medians 6003.5 and 7997.5, as the report rounds them
+    assert "| dual_hallway | ca_go_explore vs go_explore | 6,004 vs 7,998 |" in built
+    # half of a side unsaturated: its median averages the censoring value in, a bound
+    for seed in range(3):
+        make_run(tmp_path, "sideways", "frontier", seed, saturating(600 + seed), 9000)
+        make_run(tmp_path, "sideways", "ca_frontier", seed, saturating(400 + seed), 9000)
+    make_run(tmp_path, "sideways", "frontier", 3, [0, 5], 9000, reachable=3)
+    make_run(tmp_path, "sideways", "ca_frontier", 3, [0, 5], 9000, reachable=3)
+    make_run(tmp_path, "sideways", "frontier", 4, [0, 5], 9000, reachable=3)
+    make_run(tmp_path, "sideways", "frontier", 5, [0, 5], 9000, reachable=3)
+    for seed in (4, 5):
+        make_run(tmp_path, "sideways", "ca_frontier", seed, saturating(450 + seed), 9000)
+    summary.write(tables.aggregate([tmp_path]), tmp_path / "agg")
+    built = report.build(tmp_path / "agg", tmp_path / "none", tmp_path / "out", "cmd")
+    # frontier: 600, 601, 602 and three never (9001): median (602 + 9001) / 2, a bound
+    assert "| sideways | ca_frontier vs frontier | 428 vs >=4,802 |" in built
 
 
 def test_cascading_lock_door_first_locked_door_milestone(tmp_path):

@@ -14,7 +14,8 @@ from carrt.bc import PaperCNN
 from carrt.bc.inference import compile_network
 from carrt.envs import PAPER_ENVS
 from carrt.sim import Simulator
-from carrt.view import process_vis, visible_rows
+from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS
+from carrt.view import FirstPersonView, process_vis, visible_rows
 
 STOCK = [
     "MiniGrid-DoorKey-8x8-v0",
@@ -46,6 +47,33 @@ def test_view_is_minigrids_pixel_for_pixel(env_id):
         assert np.array_equal(sim.first_person_view(), env.get_pov_render(8))
         seen += 1
     assert seen == 601
+
+
+@pytest.mark.parametrize(
+    "env_id", ["MiniGrid-ObstructedMaze-1Dlh-v0", "MiniGrid-BlockedUnlockPickup-v0"]
+)
+def test_a_signature_by_pose_is_the_one_cut_from_its_window(env_id):
+    """The pose's key (`FirstPersonView.signature`) gives the signature cut from the state's
+    window (`_signature_of`, from scratch), along walks that carry objects and, on
+    ObstructedMaze, open the box that hides the key: where objects appear, move and go."""
+    carried = revealed = False
+    for seed in range(20):
+        fresh = None
+        for sim, _ in walk(env_id, seed, 400, seed):
+            if fresh is None or fresh.sim is not sim:
+                fresh, hidden = FirstPersonView(sim), set()
+            x, y, d, codes = sim.snapshot()
+            assert sim.fpv.signature() == FirstPersonView(sim)._signature_of(x, y, d, codes)
+            for slot, code in enumerate(codes):
+                loc = code >> STATE_BITS
+                carried |= loc == LOC_CARRIED
+                if loc < LOC_GRID and loc != LOC_CARRIED:
+                    hidden.add(slot)
+                elif slot in hidden:
+                    revealed = True
+        if carried and (revealed or "Obstructed" not in env_id):
+            break
+    assert carried and (revealed or "Obstructed" not in env_id)
 
 
 @settings(max_examples=25, deadline=None)

@@ -224,9 +224,12 @@ def explorers_table(every: pd.DataFrame) -> list[str]:
     ]
 
 
-def _censored_iters(value: float, comparison: pd.Series) -> str:
-    """A median of a comparison: beyond the budget where it is the censoring value."""
-    return ">budget" if value >= comparison.censored_at else _iters(value)
+def _censored_iters(value: float, comparison: pd.Series, side: str) -> str:
+    """A median of a comparison, of the `side` ("planner" or "baseline"): beyond the budget
+    where it is the censoring value, a bound where it averages one in (`tables._censored`)."""
+    if comparison.median_censored not in (side, "both"):
+        return _iters(value)
+    return ">budget" if value >= comparison.censored_at else f">={_iters(value)}"
 
 
 def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
@@ -245,7 +248,8 @@ def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
             [
                 where,
                 f"{c.planner} vs {c.baseline}",
-                f"{_censored_iters(c.p50, c)} vs {_censored_iters(c.baseline_p50, c)}",
+                f"{_censored_iters(c.p50, c, 'planner')} vs "
+                f"{_censored_iters(c.baseline_p50, c, 'baseline')}",
                 reproduction.reduction_text(c),
                 prob,
             ]

@@ -1,8 +1,8 @@
 # CA-Frontier: CA-RRT's two ideas on the Frontier search. The cloned policy's rollouts are its
 # first nodes (CA-RRT's rollouts: the same K x N of pi_BC, counted in env_steps, not
 # iterations), and its smoothed probabilities (the hand weights past the smoothing's cutoff)
-# order the untried actions within each class (Gumbel keys: each pair first in proportion to
-# its probability).
+# order the untried actions within each class (exponential-race keys: each pair first in
+# proportion to its probability).
 defaults:
   - /schema/planner@_here_: ca_frontier  # its keys and their types
   - _self_
