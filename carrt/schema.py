@@ -72,41 +72,52 @@ class SeededRRTConfig(RRTConfig):
 
 
 @dataclass
-class CARRTConfig:
-    """conf/planner/ca_rrt.yaml."""
+class _PlannerConfig:
+    """What every planner's config holds: what it builds and the name its records carry."""
 
     _target_: str = MISSING
     name: str = MISSING
+
+
+@dataclass
+class _ClonedPolicyConfig(_PlannerConfig):
+    """A planner guided by the cloned policy: it, its smoothing, and the hand weights past the
+    smoothing's cutoff."""
+
     policy: Any = MISSING
     smoothing: Any = MISSING
     fallback: list[float] = MISSING
+
+
+@dataclass
+class _RolloutsConfig(_ClonedPolicyConfig):
+    """... and seeded by CA-RRT's rollouts of it (K x N, and what they draw from)."""
+
     rollouts: int = MISSING
     rollout_steps: int = MISSING
     rollout_prior: str = MISSING
+
+
+@dataclass
+class CARRTConfig(_RolloutsConfig):
+    """conf/planner/ca_rrt.yaml."""
+
     dedupe: bool = MISSING
 
 
 @dataclass
-class CARRTPriorOnlyConfig:
+class CARRTPriorOnlyConfig(_ClonedPolicyConfig):
     """conf/planner/ca_rrt_prior_only.yaml: CA-RRT without its rollouts."""
 
-    _target_: str = MISSING
-    name: str = MISSING
-    policy: Any = MISSING
-    smoothing: Any = MISSING
-    fallback: list[float] = MISSING
     dedupe: bool = MISSING
 
 
 @dataclass
-class GoExploreConfig:
-    """conf/planner/go_explore.yaml."""
+class _GoExploreSettings(_PlannerConfig):
+    """Go-Explore's own settings (carrt/planners/go_explore.py)."""
 
-    _target_: str = MISSING
-    name: str = MISSING
     explore_steps: int = MISSING
     repeat_prob: float = MISSING
-    weights: Any = None  # a list of seven weights, or null for uniform
     seen: list[float] = MISSING
     chosen: list[float] = MISSING
     chosen_since_new: list[float] = MISSING
@@ -115,6 +126,13 @@ class GoExploreConfig:
     door_weight: float = MISSING
     reset_on_update: bool = MISSING
     doors: str = MISSING  # none | adjacent | all
+
+
+@dataclass
+class GoExploreConfig(_GoExploreSettings):
+    """conf/planner/go_explore.yaml."""
+
+    weights: Any = None  # a list of seven weights, or null for uniform
 
 
 @dataclass
@@ -195,42 +213,16 @@ class NoSmoothingConfig:
 
 
 @dataclass
-class CAFrontierConfig:
+class CAFrontierConfig(_RolloutsConfig):
     """conf/planner/ca_frontier.yaml: CA-RRT's rollouts and prior on the Frontier search."""
 
-    _target_: str = MISSING
-    name: str = MISSING
-    policy: Any = MISSING
-    smoothing: Any = MISSING
-    fallback: list[float] = MISSING
-    rollout_prior: str = MISSING
-    rollouts: int = MISSING
-    rollout_steps: int = MISSING
     noops: str = MISSING  # auto | never | probe
 
 
 @dataclass
-class CAGoExploreConfig:
-    """conf/planner/ca_go_explore.yaml: CA-RRT's rollouts and prior on Go-Explore."""
-
-    _target_: str = MISSING
-    name: str = MISSING
-    policy: Any = MISSING
-    smoothing: Any = MISSING
-    fallback: list[float] = MISSING
-    rollout_prior: str = MISSING
-    rollouts: int = MISSING
-    rollout_steps: int = MISSING
-    explore_steps: int = MISSING
-    repeat_prob: float = MISSING
-    seen: list[float] = MISSING
-    chosen: list[float] = MISSING
-    chosen_since_new: list[float] = MISSING
-    neighbour_weight: float = MISSING
-    low_level_weight: float = MISSING
-    door_weight: float = MISSING
-    reset_on_update: bool = MISSING
-    doors: str = MISSING  # none | adjacent | all
+class CAGoExploreConfig(_RolloutsConfig, _GoExploreSettings):
+    """conf/planner/ca_go_explore.yaml: CA-RRT's rollouts and prior on Go-Explore (its
+    settings but the weights: the prior replaces them)."""
 
 
 @dataclass

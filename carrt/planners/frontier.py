@@ -158,14 +158,8 @@ class RolloutNodes:
     node. Rollout steps are counted in env_steps, not in iterations."""
 
     def __init__(self, prior: Prior, rollouts: int, steps: int, draw: str = "cloned"):
-        if rollouts < 0 or steps < 0:
-            raise ValueError(f"rollouts={rollouts} and steps={steps} must be non-negative")
-        if draw not in RolloutSeeder.DRAWS:
-            raise ValueError(
-                f"rollout_prior={draw!r} is not valid: choose {' or '.join(RolloutSeeder.DRAWS)}"
-            )
-        self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
-        self.draw = draw
+        self.prior = prior
+        self.rollouts, self.steps, self.draw = RolloutSeeder.settings(rollouts, steps, draw)
 
     def seed_nodes(
         self, problem: Problem, rng: np.random.Generator, found: Discoveries, add, node_of, path

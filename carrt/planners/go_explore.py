@@ -343,13 +343,23 @@ class GoExplore:
                 for other in on_position.get(near, ()):
                     doors_ahead[other] -= 1
 
+        def replace(known: int, state, score: int, node: int, length: int) -> None:
+            """A better state of the archive's entry `known` (`better`) takes its place; with
+            `reset_on_update` its counts start again."""
+            states[known] = state
+            state_scores[known] = score
+            levels[known] = level_of(state[3])
+            nodes[known] = node
+            lengths[known] = length
+            if self.reset_on_update:
+                seen[known] = chosen[known] = since_new[known] = 0
+
         add((root[0], root[1], context(root[3], root[0], root[1])), root, 0, 0)
 
         # Planted bugs (Problem.monitor): every stepped state is checked (a door opened in place
         # makes no new cell); with them a run stops once every bug is found, not at saturation.
         if monitor is not None:
             monitor.check(root, 0, list)
-        reset_on_update = self.reset_on_update
         extras: dict[str, Any] = {}
         if self.seeder is not None:
             # the seeder's states, offered to the archive as the loop offers its own (the same
@@ -377,13 +387,7 @@ class GoExplore:
                     seen[known] += 1
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
-                        states[known] = state
-                        state_scores[known] = score
-                        levels[known] = level_of(state[3])
-                        nodes[known] = node
-                        lengths[known] = length
-                        if reset_on_update:
-                            seen[known] = chosen[known] = since_new[known] = 0
+                        replace(known, state, score, node, length)
                 if monitor is not None:
                     monitor.check(state, iteration, lambda n=node: trace.path(n))
                 return node if new else None
@@ -454,13 +458,8 @@ class GoExplore:
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
                         # a better trajectory to a known cell replaces its state
-                        states[known] = state
-                        state_scores[known] = score
-                        levels[known] = level_of(state[3])
-                        nodes[known] = trace.add(start_node, tuple(actions))
-                        lengths[known] = length
-                        if reset_on_update:
-                            seen[known] = chosen[known] = since_new[known] = 0
+                        node = trace.add(start_node, tuple(actions))
+                        replace(known, state, score, node, length)
                 if monitor is not None:
                     now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
                     if monitor.check(state, iteration, now) and stop_at_saturation:
@@ -511,8 +510,6 @@ def ca_go_explore(
             "ca_go_explore draws from the cloned prior, not from weights: its hand weights are "
             "`fallback`, drawn from once the smoothing reaches its cutoff"
         )
-    integer("rollouts", rollouts, minimum=0)
-    integer("rollout_steps", rollout_steps, minimum=0)
     prior = StateClonedPrior(policy, smoothing, fallback)
     seeder = RolloutNodes(prior, rollouts, rollout_steps, rollout_prior)
     return GoExplore(name=name, prior=prior, seeder=seeder, **go_explore)

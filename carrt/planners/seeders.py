@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from carrt.checks import integer
 from carrt.demos.base import Demonstration
 from carrt.planners.base import Discoveries, Problem
 from carrt.planners.priors import Prior
@@ -108,19 +109,25 @@ class RolloutSeeder(Seeder):
     DRAWS = ("cloned", "smoothed")
 
     def __init__(self, prior: Prior, rollouts: int, steps: int, draw: str = "cloned"):
-        if rollouts < 0 or steps < 0:
-            raise ValueError(f"rollouts={rollouts} and steps={steps} must be non-negative")
-        if draw not in self.DRAWS:
-            raise ValueError(
-                f"rollout_prior={draw!r} is not valid: choose {' or '.join(self.DRAWS)}"
-            )
+        rollouts, steps, draw = self.settings(rollouts, steps, draw)
         if draw == "cloned" and not hasattr(prior, "draw_cloned"):
             raise ValueError(
                 f"rollout_prior=cloned needs a prior with a cloned policy (ClonedPrior), "
                 f"not {type(prior).__name__}"
             )
-        self.prior, self.rollouts, self.steps = prior, int(rollouts), int(steps)
-        self.draw = draw
+        self.prior, self.rollouts, self.steps, self.draw = prior, rollouts, steps, draw
+
+    @classmethod
+    def settings(cls, rollouts: int, steps: int, draw: str) -> tuple[int, int, str]:
+        """K and N as integers >= 0 and what the rollouts draw from, checked (the config's
+        names in the messages): CA-RRT's rollouts, wherever a planner runs them."""
+        rollouts = integer("rollouts", rollouts, minimum=0)
+        steps = integer("rollout_steps", steps, minimum=0)
+        if draw not in cls.DRAWS:
+            raise ValueError(
+                f"rollout_prior={draw!r} is not valid: choose {' or '.join(cls.DRAWS)}"
+            )
+        return rollouts, steps, draw
 
     def seed(
         self, tree: Tree, problem: Problem, rng: np.random.Generator, found: Discoveries
