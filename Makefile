@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup run test test-slow lint format bench golden figures figure-names clean
+.PHONY: setup compiled run test test-slow lint format bench golden figures figure-names clean
 
 setup: $(STAMP)
 
@@ -17,13 +17,20 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-run: $(STAMP)
+# The hot modules compiled by Cython from their unchanged source (carrt/compiled.py): only those
+# missing or changed are compiled again, so that after the first build this takes a second. Every
+# target that runs code builds first. A module out of date with its source runs as Python (the
+# same records, slower) with a warning, until this builds it again.
+compiled: $(STAMP)
+	$(PY) -m carrt.compiled build
+
+run: compiled
 	$(PY) -m carrt.run $(ARGS)
 
-test: $(STAMP)
+test: compiled
 	$(PY) -m pytest -q $(ARGS)
 
-test-slow: $(STAMP)
+test-slow: compiled
 	$(PY) -m pytest -q -m slow $(ARGS)
 
 lint: $(STAMP)
@@ -34,12 +41,12 @@ format: $(STAMP)
 	$(VENV)/bin/ruff check --fix .
 	$(VENV)/bin/ruff format .
 
-bench: $(STAMP)
+bench: compiled
 	$(PY) -m carrt.bench $(ARGS)
 
 # Rewrite the golden records (tests/golden/records.json), which tests/test_golden.py checks on
 # every machine: only on purpose, after a change meant to move results; say why in the commit.
-golden: $(STAMP)
+golden: compiled
 	$(PY) tests/golden/golden.py
 
 # The paper's experiments (experiments/figure/*.yaml), resumable: a run whose complete run dir
@@ -66,7 +73,7 @@ BUG_FIGURES := bugs bugs_hs_rrt
 BUGS := outputs/bugs/$(SCALE)
 FIGURES_OUT := $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SCALE))
 
-figures: $(STAMP)
+figures: compiled
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
 	$(PY) -m carrt.paper_sweeps $(FIGURES) $(BUG_FIGURES) "seed=$(SEEDS_$(SCALE))" \
 	  budget=$(BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)

@@ -11,6 +11,11 @@ and the layers below the maps (`carrt.sim`, `carrt.reach`, `carrt.planners`) nev
 
 from gymnasium.envs.registration import register, registry
 
+from carrt import compiled
+
+# the hot modules load compiled when built and up to date with their source (carrt.compiled)
+compiled.install()
+
 __version__ = "0.1.0"
 
 # id -> (the env class in carrt.envs, its keyword arguments): the paper's maps

@@ -103,7 +103,8 @@ def bench_sim(env_id: str = "CARRT/DualHallway-v0", seed: int = 0) -> None:
 def _planner_configs() -> dict[str, object]:
     """Every planner of conf/planner that runs on any map, built from the composed config.
 
-    HS-RRT runs on its demonstration's map only, and CA-RRT has a section of its own.
+    HS-RRT runs on its demonstration's map only (CA-RRT is here too, and its cold start, every
+    view new to the process, has a section of its own).
     """
     from pathlib import Path
 
@@ -112,7 +113,7 @@ def _planner_configs() -> dict[str, object]:
     conf = Path(__file__).resolve().parents[1] / "conf" / "planner"
     planners = {}
     for path in sorted(conf.glob("*.yaml")):
-        if path.stem in ("hs_rrt", "ca_rrt"):
+        if path.stem == "hs_rrt":
             continue
         cfg = compose([f"planner={path.stem}"])
         planners[path.stem] = hydra.utils.instantiate(cfg.planner, _convert_="all")
@@ -549,6 +550,67 @@ def bench_bugs(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000, rounds
     )
 
 
+# One process's share of `bench_compiled`: each planner on its own maps, three to warm up and
+# three timed, as `bench_planners` times them; prints seconds per timed run, per planner.
+_COMPILED_WORKER = """
+import gc, json, sys, time
+import numpy as np, hydra
+from carrt.bench import compose
+from carrt.planners import Problem
+names, budget = sys.argv[1].split(","), int(sys.argv[2])
+planners = {n: hydra.utils.instantiate(compose([f"planner={n}"]).planner, _convert_="all")
+            for n in names}
+maps = {n: [Problem.make("CARRT/DualHallway-v0", 5000 + 10 * k + i) for i in range(6)]
+        for k, n in enumerate(names)}
+gc.freeze()
+out = {}
+for n, planner in planners.items():
+    walls = []
+    for i, prob in enumerate(maps[n]):
+        start = time.perf_counter()
+        planner.explore(prob, np.random.default_rng(i), budget, stop_at_saturation=False)
+        walls.append(time.perf_counter() - start)
+    out[n] = sorted(walls[3:])[1]
+print(json.dumps(out))
+"""
+
+
+def bench_compiled(budget: int = 20000, rounds: int = 3) -> None:
+    """The hot modules compiled (carrt.compiled) against the same modules as Python: the same
+    planners on the same maps and streams, in alternating processes (CARRT_COMPILED=1 and 0),
+    the median of `rounds` each. Skipped unless the modules are built."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from carrt import compiled
+
+    print(f"\n== the hot modules compiled against as Python, DualHallway, budget {budget} ==")
+    if not all(compiled.artifact(name).exists() for name in compiled.MODULES):
+        print("  skipped: the hot modules are not built (make compiled)")
+        return
+    names = ["weighted_rrt", "frontier", "go_explore", "ca_rrt", "ca_frontier", "ca_go_explore"]
+    times: dict[str, dict[str, list[float]]] = {"1": {}, "0": {}}
+    for _ in range(rounds):
+        for mode in ("1", "0"):
+            done = subprocess.run(
+                [sys.executable, "-c", _COMPILED_WORKER, ",".join(names), str(budget)],
+                env={**os.environ, compiled.ENV: "require" if mode == "1" else "0"},
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            for name, wall in json.loads(done.stdout.splitlines()[-1]).items():
+                times[mode].setdefault(name, []).append(wall)
+    for name in names:
+        fast, slow = (statistics.median(times[m][name]) for m in ("1", "0"))
+        print(
+            f"  {name:17s} compiled {budget / fast:9,.0f} iterations/s   as Python "
+            f"{budget / slow:9,.0f}   {slow / fast:4.2f}x"
+        )
+
+
 SECTIONS: dict[str, Callable[[], None]] = {
     "sim": bench_sim,
     "planners": bench_planners,
@@ -556,6 +618,7 @@ SECTIONS: dict[str, Callable[[], None]] = {
     "views": bench_views,
     "sweep": bench_sweep,
     "bugs": bench_bugs,
+    "compiled": bench_compiled,
 }
 
 
@@ -565,6 +628,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument("--only", choices=sorted(SECTIONS), action="append", help="run one section")
     args = parser.parse_args(argv)
+    from carrt import compiled
+
+    print(f"carrt: {compiled.summary()} (python -m carrt.compiled status)")
     for name in args.only or list(SECTIONS):
         SECTIONS[name]()
 

@@ -34,7 +34,7 @@ from hydra.errors import InstantiationException
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from carrt import bugs, records, schema
+from carrt import bugs, compiled, records, schema
 from carrt.checks import integer
 from carrt.cli import hydra_argv
 from carrt.coverage import draw_run
@@ -72,6 +72,8 @@ def versions() -> dict[str, str]:
                 _VERSIONS[name] = metadata.version(name)
             except metadata.PackageNotFoundError:
                 _VERSIONS[name] = "not installed"
+        # what ran compiled (carrt.compiled): the same records either way, not the same wall_s
+        _VERSIONS["carrt_compiled"] = compiled.summary()
     return dict(_VERSIONS)
 
 

@@ -1,0 +1,101 @@
+"""`python -m carrt.compiled build|status`: compile the hot modules, or say how they run
+(carrt/compiled/__init__.py says what and why)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from carrt.compiled import (
+    CFLAGS,
+    DIRECTIVES,
+    MODULES,
+    OUT,
+    _others,
+    artifact,
+    source_of,
+    status,
+    summary,
+)
+
+
+def build(jobs: int = 2, force: bool = False) -> list[str]:
+    """Compile every listed module whose compiled file is missing (or all, `force`), remove the
+    files of older sources, and return the names compiled. Each file is written whole under a
+    temporary name and then renamed: a process importing meanwhile sees the old one or none."""
+    todo = [name for name in MODULES if force or not artifact(name).exists()]
+    if todo:
+        try:
+            from Cython.Build import cythonize
+        except ImportError as error:
+            raise SystemExit(
+                "Cython is not installed (pip install cython, or make setup): "
+                "the hot modules keep running as Python"
+            ) from error
+        from setuptools import Distribution, Extension
+        from setuptools.command.build_ext import build_ext
+
+        OUT.mkdir(exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix="carrt-compiled-") as tmp:
+            extensions = [
+                Extension(name, [str(source_of(name))], extra_compile_args=list(CFLAGS))
+                for name in todo
+            ]
+            modules = cythonize(
+                extensions,
+                compiler_directives=DIRECTIVES,
+                build_dir=tmp,  # the generated C stays out of the source tree
+                nthreads=jobs,
+                quiet=True,
+                force=True,
+            )
+            command = build_ext(Distribution({"ext_modules": modules}))
+            command.build_lib, command.build_temp = f"{tmp}/lib", f"{tmp}/temp"
+            command.parallel = jobs
+            command.ensure_finalized()
+            command.run()
+            for name in todo:
+                built = Path(command.get_ext_fullpath(name))
+                target = artifact(name)
+                staged = target.with_name(f".{target.name}.tmp")
+                shutil.copyfile(built, staged)
+                os.replace(staged, target)
+    for name in MODULES:
+        for old in _others(name, artifact(name)):
+            old.unlink(missing_ok=True)
+    return todo
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m carrt.compiled",
+        description="Compile the hot modules (build), or say how each runs (status).",
+    )
+    parser.add_argument("command", choices=["build", "status"])
+    parser.add_argument("--force", action="store_true", help="build: compile every module again")
+    parser.add_argument("--jobs", type=int, default=2, help="build: compile in parallel")
+    args = parser.parse_args(argv)
+    if args.command == "build":
+        built = build(args.jobs, args.force)
+        print(
+            f"compiled {len(built)} of {len(MODULES)} modules into {OUT}"
+            + (f": {', '.join(built)}" if built else " (the others were up to date)")
+        )
+        return
+    for name, state in status().items():
+        print(f"  {name:28s} {state}")
+    print(
+        summary()
+        + (
+            ""
+            if all(s == "compiled" for s in status().values())
+            else ": the others run as Python, slower, with the same results"
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()
