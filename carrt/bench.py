@@ -550,6 +550,47 @@ def bench_bugs(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000, rounds
     )
 
 
+def bench_collector(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
+    """What Python's cyclic garbage collector would cost a run: each planner's explore as it
+    runs (the collector paused, `carrt.planners.base.collector_paused`) against the same
+    explore with the collector running, on the same maps and streams, interleaved."""
+    planners = {
+        name: planner
+        for name, planner in _planner_configs().items()
+        if name in ("weighted_rrt", "frontier", "go_explore", "ca_frontier", "ca_go_explore")
+    }
+    maps = {
+        name: [Problem.make(env_id, 6000 + 10 * k + i) for i in range(3)]
+        for k, name in enumerate(planners)
+    }
+    gc.freeze()
+
+    def run(planner, name, paused: bool) -> float:
+        explore = type(planner).explore if paused else type(planner).explore.__wrapped__
+        start = time.perf_counter()
+        for i, prob in enumerate(maps[name]):
+            explore(planner, prob, np.random.default_rng(i), budget, stop_at_saturation=False)
+        return (time.perf_counter() - start) / len(maps[name])
+
+    for name, planner in planners.items():  # every map and view met once
+        run(planner, name, True)
+    walls: dict[tuple[str, bool], list[float]] = {}
+    for _ in range(3):
+        for name, planner in planners.items():
+            for paused in (True, False):
+                walls.setdefault((name, paused), []).append(run(planner, name, paused))
+    print(
+        f"\n== the cyclic garbage collector paused during a run or running, {env_id}, "
+        f"budget {budget}, maps met before =="
+    )
+    for name in planners:
+        paused, running = (statistics.median(walls[name, p]) for p in (True, False))
+        print(
+            f"  {name:17s} paused {budget / paused:9,.0f} iterations/s   running "
+            f"{budget / running:9,.0f}   collector {1 - paused / running:4.0%} of a run"
+        )
+
+
 # One process's share of `bench_compiled`: each planner on its own maps, three to warm up and
 # three timed, as `bench_planners` times them; prints seconds per timed run, per planner.
 _COMPILED_WORKER = """
@@ -619,6 +660,7 @@ SECTIONS: dict[str, Callable[[], None]] = {
     "sweep": bench_sweep,
     "bugs": bench_bugs,
     "compiled": bench_compiled,
+    "collector": bench_collector,
 }
 
 

@@ -7,6 +7,8 @@ budget, and returns an `ExplorationResult`.
 
 from __future__ import annotations
 
+import functools
+import gc
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -121,6 +123,32 @@ class Discoveries:
 
     def __len__(self) -> int:
         return len(self.seen)
+
+
+def collector_paused(explore: Callable) -> Callable:
+    """An `explore` that runs with Python's cyclic garbage collector paused, as every planner's
+    does.
+
+    A run allocates containers at every iteration (states, nodes, heap entries) and keeps most
+    of them to its end. The collector walks the young containers every few hundred allocations,
+    and the older ones from time to time, looking for reference cycles, and a run's structures
+    hold none: what a run drops, reference counting frees at once. So the walk is pure cost
+    (`python -m carrt.bench --only collector` measures it). The collector resumes as it was
+    when the run ends, and collects then whatever cycles the run left: a few per run, never per
+    iteration (tests/test_collector.py counts them).
+    """
+
+    @functools.wraps(explore)
+    def paused(*args: Any, **kwargs: Any) -> ExplorationResult:
+        if not gc.isenabled():
+            return explore(*args, **kwargs)
+        gc.disable()
+        try:
+            return explore(*args, **kwargs)
+        finally:
+            gc.enable()
+
+    return paused
 
 
 def check_budget(budget: int) -> int:

@@ -45,7 +45,14 @@ from typing import Any
 import numpy as np
 from minigrid.core.world_object import Door
 
-from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.base import (
+    Discoveries,
+    ExplorationResult,
+    Problem,
+    Progress,
+    check_budget,
+    collector_paused,
+)
 from carrt.planners.priors import ClonedPrior, Prior
 from carrt.planners.seeders import RolloutSeeder
 from carrt.planners.trace import GameCrash
@@ -213,6 +220,7 @@ class Frontier:
         self.prior = prior
         self.seeder = seeder
 
+    @collector_paused
     def explore(
         self,
         problem: Problem,

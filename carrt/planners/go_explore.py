@@ -57,7 +57,14 @@ from minigrid.core.world_object import Door
 
 from carrt.checks import integer
 from carrt.objects import MultiLockDoor
-from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.base import (
+    Discoveries,
+    ExplorationResult,
+    Problem,
+    Progress,
+    check_budget,
+    collector_paused,
+)
 from carrt.planners.frontier import RolloutNodes
 from carrt.planners.priors import FixedPrior, Prior, StateClonedPrior
 from carrt.planners.trace import GameCrash, Trace
@@ -267,6 +274,7 @@ class GoExplore:
             weights = weights * self.low_level_weight ** (level.max() - level)
         return weights
 
+    @collector_paused
     def explore(
         self,
         problem: Problem,

@@ -16,7 +16,14 @@ import copy
 import numpy as np
 
 from carrt.objects import encode_full, encode_grid_full
-from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.base import (
+    Discoveries,
+    ExplorationResult,
+    Problem,
+    Progress,
+    check_budget,
+    collector_paused,
+)
 from carrt.planners.priors import FixedPrior
 from carrt.planners.rrt import BLOCK
 from carrt.sim import GameCrash
@@ -33,6 +40,7 @@ class NaiveRRT:
         self.prior = FixedPrior(weights) if weights is not None else FixedPrior.uniform()
         self.name = name
 
+    @collector_paused
     def explore(
         self,
         problem: Problem,

@@ -20,7 +20,14 @@ from collections import deque
 import numpy as np
 from minigrid.core.world_object import Door
 
-from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.base import (
+    Discoveries,
+    ExplorationResult,
+    Problem,
+    Progress,
+    check_budget,
+    collector_paused,
+)
 from carrt.sim import GameCrash, Simulator
 from carrt.state import DX, DY, N_ACTIONS, TOGGLE, position
 
@@ -43,6 +50,7 @@ class Oracle:
         self.name = name
         self.max_states = max_states
 
+    @collector_paused
     def explore(
         self,
         problem: Problem,

@@ -15,7 +15,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from carrt.planners.base import Discoveries, ExplorationResult, Problem, Progress, check_budget
+from carrt.planners.base import (
+    Discoveries,
+    ExplorationResult,
+    Problem,
+    Progress,
+    check_budget,
+    collector_paused,
+)
 from carrt.planners.priors import FixedPrior, Prior
 from carrt.planners.samplers import BoxSampler, Sampler
 from carrt.planners.seeders import RootSeeder, Seeder
@@ -66,6 +73,7 @@ class RRT:
         self.dedupe = _check("dedupe", dedupe, bool)
         self.name = name
 
+    @collector_paused
     def explore(
         self,
         problem: Problem,
