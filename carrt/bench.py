@@ -553,7 +553,9 @@ def bench_bugs(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000, rounds
 def bench_collector(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
     """What Python's cyclic garbage collector would cost a run: each planner's explore as it
     runs (the collector paused, `carrt.planners.base.collector_paused`) against the same
-    explore with the collector running, on the same maps and streams, interleaved."""
+    explore with the collector running, on maps met before, the same map and stream back to
+    back (in turn first), in five rounds over three maps: the median of the fifteen pairs'
+    ratios, which drift cancels out of."""
     planners = {
         name: planner
         for name, planner in _planner_configs().items()
@@ -565,29 +567,34 @@ def bench_collector(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -
     }
     gc.freeze()
 
-    def run(planner, name, paused: bool) -> float:
+    def run(planner, prob, seed: int, paused: bool) -> float:
         explore = type(planner).explore if paused else type(planner).explore.__wrapped__
         start = time.perf_counter()
-        for i, prob in enumerate(maps[name]):
-            explore(planner, prob, np.random.default_rng(i), budget, stop_at_saturation=False)
-        return (time.perf_counter() - start) / len(maps[name])
+        explore(planner, prob, np.random.default_rng(seed), budget, stop_at_saturation=False)
+        return time.perf_counter() - start
 
     for name, planner in planners.items():  # every map and view met once
-        run(planner, name, True)
-    walls: dict[tuple[str, bool], list[float]] = {}
-    for _ in range(3):
+        for i, prob in enumerate(maps[name]):
+            run(planner, prob, i, True)
+    ratios: dict[str, list[float]] = {name: [] for name in planners}
+    rates: dict[str, list[float]] = {name: [] for name in planners}
+    for r in range(5):
         for name, planner in planners.items():
-            for paused in (True, False):
-                walls.setdefault((name, paused), []).append(run(planner, name, paused))
+            for i, prob in enumerate(maps[name]):
+                order = (True, False) if (r + i) % 2 == 0 else (False, True)
+                wall = {paused: run(planner, prob, i, paused) for paused in order}
+                ratios[name].append(wall[True] / wall[False])
+                rates[name].append(budget / wall[True])
     print(
         f"\n== the cyclic garbage collector paused during a run or running, {env_id}, "
-        f"budget {budget}, maps met before =="
+        f"budget {budget}, maps met before, 15 pairs each =="
     )
     for name in planners:
-        paused, running = (statistics.median(walls[name, p]) for p in (True, False))
+        ratio = statistics.median(ratios[name])
         print(
-            f"  {name:17s} paused {budget / paused:9,.0f} iterations/s   running "
-            f"{budget / running:9,.0f}   collector {1 - paused / running:4.0%} of a run"
+            f"  {name:17s} paused {statistics.median(rates[name]):9,.0f} iterations/s   "
+            f"paused/running wall {ratio:5.2f}x (pairs {min(ratios[name]):.2f}-"
+            f"{max(ratios[name]):.2f}x)"
         )
 
 
