@@ -10,6 +10,7 @@ import hydra
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from carrt.objects import MultiLockDoor
 from carrt.planners import Frontier, GoExplore, Problem
@@ -67,6 +68,46 @@ def test_the_level_term_divides_a_cell_per_level_below_the_best_and_doors_ahead_
     assert default.weights(counts, counts, counts, counts, np.array([4.0, 0.0, 1.0]), doors) == (
         pytest.approx(default.weights(counts, counts, counts, counts))
     )
+
+
+@pytest.mark.parametrize(
+    "env_id, settings",
+    [
+        ("CARRT/DualHallway-v0", {}),
+        ("CARRT/CascadingLockDoor-v0", {}),  # levels: locks opened
+        ("CARRT/CascadingLockDoor-v0", {"doors": "all", "reset_on_update": True}),
+        ("CARRT/CascadingLockDoor-v0", {"doors": "adjacent", "low_level_weight": 1.0}),
+        ("MiniGrid-KeyCorridorS3R3-v0", {"chosen_since_new": (2.0, 1.5), "door_weight": 3.0}),
+    ],
+)
+def test_the_archives_kept_weights_are_the_selection_weights_bit_for_bit(
+    env_id, settings, monkeypatch
+):
+    """`ArchiveWeights` keeps `GoExplore.weights` entry by entry: at every episode of a run,
+    its cumulative is the one `weights` over the whole archive gives, exactly."""
+    from carrt.planners import go_explore
+
+    base = OmegaConf.to_container(make_cfg("planner=go_explore").planner, resolve=True)
+    base.pop("_target_"), base.pop("name")
+    planner = GoExplore(**{**base, **settings})
+    checked = []
+
+    class Checked(go_explore.ArchiveWeights):
+        def cumulative(self):
+            got = super().cumulative()
+            terms = [
+                np.array(x, dtype=np.float64)
+                for x in (self.seen, self.chosen, self.since_new, self.missing, self.level)
+            ]
+            w = planner.weights(*terms, np.array(self.doors, dtype=np.float64))
+            want = np.cumsum(w * self._live[: len(self.seen)])
+            assert np.array_equal(got, want), (got, want)
+            checked.append(len(self.seen))
+            return got
+
+    monkeypatch.setattr(go_explore, "ArchiveWeights", Checked)
+    result = planner.explore(Problem.make(env_id, 0), np.random.default_rng(1), 3000, False)
+    assert len(checked) == result.extras["episodes"] and max(checked) > 20
 
 
 def test_a_better_state_replaces_a_cells_a_higher_score_first_then_a_shorter_trajectory():

@@ -192,6 +192,115 @@ def better(score: int, length: int, known_score: int, known_length: int) -> bool
     return score > known_score or (score == known_score and length < known_length)
 
 
+class ArchiveWeights:
+    """The selection weights of the archive's entries, `GoExplore.weights` of their counts, kept
+    entry by entry as the counts change, and their cumulative sum, which the selection inverts.
+
+    `GoExplore.weights` over the whole archive at every episode costs a dozen array operations;
+    here an episode recomputes only the entries whose terms changed (the one chosen, those its
+    steps saw again, their neighbours), then takes one product and one cumulative sum. The
+    numbers are `weights`' own, bit for bit (tests/test_explorers.py compares them along whole
+    runs): each count term w / (count + 1)^p, and each level's factor, comes from a table that
+    numpy computes with the operations `weights` applies, and the terms are added in its order,
+    in float64 as numpy adds them.
+    """
+
+    def __init__(self, planner: GoExplore):
+        (self._ws, self._ps), (self._wc, self._pc), (self._wn, self._pn) = planner.counts
+        self._nw, self._dw = planner.neighbour_weight, planner.door_weight
+        self._lw = planner.low_level_weight
+        # per entry: its counts, its neighbours missing, its doors not passed, its level
+        self.seen: list[int] = []
+        self.chosen: list[int] = []
+        self.since_new: list[int] = []
+        self.missing: list[int] = []
+        self.doors: list[int] = []
+        self.level: list[int] = []
+        self.best = 0  # the best level in the archive
+        # per count k: w / (k + 1)^p of each count term; per level below the best: lw^k
+        self._tables: list[list[float]] = [[], [], [], []]
+        self._base = np.zeros(256)  # weights before the level factor
+        self._factor = np.ones(256)
+        self._live = np.zeros(256)  # 0 for a state that ended the game: never chosen
+        self._dirty: set[int] = set()
+
+    def _table(self, which: int, k: int) -> float:
+        table = self._tables[which]
+        if k >= len(table):  # extended by numpy, on as many values again
+            ks = np.arange(len(table), 2 * k + 2, dtype=np.float64)
+            if which == 3:
+                more = self._lw**ks
+            else:
+                w, p = ((self._ws, self._ps), (self._wc, self._pc), (self._wn, self._pn))[which]
+                more = w / (ks + 1.0) ** p
+            table.extend(more.tolist())
+        return table[k]
+
+    def add(self, level: int, terminal: bool) -> int:
+        """A new entry, its counts at 0 (its neighbours and doors are set apart)."""
+        entry = len(self.seen)
+        if entry == len(self._base):  # twice the room
+            self._base, self._factor, self._live = (
+                np.concatenate([a, np.zeros_like(a)])
+                for a in (self._base, self._factor, self._live)
+            )
+        for counts in (self.seen, self.chosen, self.since_new, self.missing, self.doors):
+            counts.append(0)
+        self.level.append(level)
+        self._live[entry] = 0.0 if terminal else 1.0
+        self._dirty.add(entry)
+        self._set_level(entry, level)
+        return entry
+
+    def _set_level(self, entry: int, level: int) -> None:
+        was, self.level[entry] = self.level[entry], level
+        if self._lw == 1.0:
+            return
+        best = self.best
+        if level > best:
+            best = level
+        elif was == best and level < was:  # the best may have been this entry's alone
+            best = max(self.level)
+        if best != self.best:  # every entry's distance to the best changed
+            self.best = best
+            for e, own in enumerate(self.level):
+                self._factor[e] = self._table(3, best - own)
+        else:
+            self._factor[entry] = self._table(3, best - level)
+
+    def relevel(self, entry: int, level: int) -> None:
+        """The entry's state was replaced by one of this level."""
+        self._set_level(entry, level)
+
+    def touch(self, entry: int) -> None:
+        """The entry's counts, neighbours or doors were changed in place."""
+        self._dirty.add(entry)
+
+    def cumulative(self) -> np.ndarray:
+        """The cumulative weights of every entry, in entry order (0 for those never chosen)."""
+        seen, chosen, since_new, missing, doors = (
+            self.seen,
+            self.chosen,
+            self.since_new,
+            self.missing,
+            self.doors,
+        )
+        nw, dw, table, base = self._nw, self._dw, self._table, self._base
+        for e in self._dirty:
+            # `GoExplore.weights`' sum, in its order
+            base[e] = (
+                table(0, seen[e])
+                + table(1, chosen[e])
+                + table(2, since_new[e])
+                + nw * missing[e]
+                + dw * doors[e]
+            )
+        self._dirty.clear()
+        n = len(seen)
+        weights = base[:n] if self._lw == 1.0 else base[:n] * self._factor[:n]
+        return np.cumsum(weights * self._live[:n])
+
+
 class GoExplore:
     """Go-Explore's exploration phase (see the module's docstring for each step).
 
@@ -300,32 +409,26 @@ class GoExplore:
         draw = prior.draw
 
         # the archive: cell -> its entry; per entry its state, the state's score, its trace
-        # node and trajectory length, and its row of `terms`
+        # node and trajectory length; what its selection weight is made of (its counts, its
+        # neighbours missing, its level, the doors next to it that no state has stood in yet)
+        # and the weights themselves, kept up to date by `ArchiveWeights`
         archive: dict[tuple, int] = {}
         states: list = []
         state_scores: list[int] = []
         nodes: list[int] = []
         lengths: list[int] = []
-        # per entry, what its selection weight is made of, one array each (the selection
-        # computes every weight at once from them): its counts, its neighbours missing, its
-        # level, the doors next to it that no state has stood in yet, and 1 (0 for a state that
-        # ended the game: never chosen)
-        terms = np.zeros((7, 256))
-        seen, chosen, since_new, missing, levels, doors_ahead, live = terms
+        selection = ArchiveWeights(self)
+        seen, chosen, since_new = selection.seen, selection.chosen, selection.since_new
+        missing, doors_ahead, touch = selection.missing, selection.doors, selection.touch
         added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
         on_position: dict[tuple[int, int], list[int]] = {}  # per position its entries
         visited = found.seen
 
         def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
-            nonlocal terms, seen, chosen, since_new, missing, levels, doors_ahead, live
-            entry = len(states)
-            if entry == terms.shape[1]:  # twice the room (the counts start at 0)
-                terms = np.concatenate([terms, np.zeros_like(terms)], axis=1)
-                seen, chosen, since_new, missing, levels, doors_ahead, live = terms
+            entry = selection.add(level_of(state[3]), terminal)
             archive[cell] = entry
             states.append(state)
             state_scores.append(score_of(state[3]))
-            levels[entry] = level_of(state[3])
             nodes.append(node)
             lengths.append(length)
             x, y, ctx = cell
@@ -340,8 +443,8 @@ class GoExplore:
                     absent += 1
                 elif context(added_codes[neighbour], x, y) == ctx:
                     missing[neighbour] -= 1  # the cell it counted as missing, now found
+                    touch(neighbour)
             missing[entry] = absent
-            live[entry] = 0.0 if terminal else 1.0
             doors_ahead[entry] = sum(door not in visited for door in cells.doors_next_to(x, y))
             on_position.setdefault((x, y), []).append(entry)
 
@@ -350,17 +453,19 @@ class GoExplore:
             for near in _neighbours(*door):
                 for other in on_position.get(near, ()):
                     doors_ahead[other] -= 1
+                    touch(other)
 
         def replace(known: int, state, score: int, node: int, length: int) -> None:
             """A better state of the archive's entry `known` (`better`) takes its place; with
             `reset_on_update` its counts start again."""
             states[known] = state
             state_scores[known] = score
-            levels[known] = level_of(state[3])
+            selection.relevel(known, level_of(state[3]))
             nodes[known] = node
             lengths[known] = length
             if self.reset_on_update:
                 seen[known] = chosen[known] = since_new[known] = 0
+                touch(known)
 
         add((root[0], root[1], context(root[3], root[0], root[1])), root, 0, 0)
 
@@ -393,6 +498,7 @@ class GoExplore:
                     found.record(where, iteration)
                 else:
                     seen[known] += 1
+                    touch(known)
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
                         replace(known, state, score, node, length)
@@ -413,14 +519,12 @@ class GoExplore:
         while not done and iteration < budget:
             # select a cell, with probability proportional to its weight
             n = len(states)
-            w = self.weights(
-                seen[:n], chosen[:n], since_new[:n], missing[:n], levels[:n], doors_ahead[:n]
-            )
-            cum = np.cumsum(w * live[:n])
+            cum = selection.cumulative()
             u = rng.random(1 + 2 * explore_steps).tolist()
             entry = min(int(np.searchsorted(cum, u[0] * cum[-1], "right")), n - 1)
             chosen[entry] += 1
             since_new[entry] += 1
+            touch(entry)
             episodes += 1
             # return: restore its state (free)
             start_state, start_node, start_length = states[entry], nodes[entry], lengths[entry]
@@ -463,6 +567,7 @@ class GoExplore:
                         break
                 else:
                     seen[known] += 1
+                    touch(known)
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
                         # a better trajectory to a known cell replaces its state
@@ -476,7 +581,7 @@ class GoExplore:
                 if terminal:
                     break
             if found_new:
-                since_new[entry] = 0
+                since_new[entry] = 0  # (touched already, when it was chosen)
             if progress is not None and episodes % 256 == 0:
                 progress(iteration, len(found))
         if progress is not None:
@@ -493,7 +598,7 @@ class GoExplore:
                 "archive_cells": len(states),
                 "episodes": episodes,
                 "best_score": max(state_scores),
-                "best_level": int(levels[: len(states)].max()),
+                "best_level": max(selection.level),
                 **prior.stats(),
             },
         )
