@@ -26,7 +26,11 @@ def build(jobs: int = 2, force: bool = False) -> list[str]:
     """Compile every listed module whose compiled file is missing (or all, `force`), remove the
     files of older sources, and return the names compiled. Each file is written whole under a
     temporary name and then renamed: a process importing meanwhile sees the old one or none."""
-    todo = [name for name in MODULES if force or not artifact(name).exists()]
+    # each module's file is named by its source as it is now: one edited during the build is
+    # not installed under that name (it would be the older code under the newer source's hash)
+    targets = {name: artifact(name) for name in MODULES}
+    todo = [name for name in MODULES if force or not targets[name].exists()]
+    changed = []
     if todo:
         try:
             from Cython.Build import cythonize
@@ -59,13 +63,20 @@ def build(jobs: int = 2, force: bool = False) -> list[str]:
             command.run()
             for name in todo:
                 built = Path(command.get_ext_fullpath(name))
-                target = artifact(name)
+                target = targets[name]
+                if artifact(name) != target:
+                    changed.append(name)
+                    continue
                 staged = target.with_name(f".{target.name}.tmp")
                 shutil.copyfile(built, staged)
                 os.replace(staged, target)
     for name in MODULES:
-        for old in _others(name, artifact(name)):
+        for old in _others(name, targets[name]):
             old.unlink(missing_ok=True)
+    if changed:
+        raise SystemExit(
+            f"{', '.join(changed)} changed while being compiled: not installed; build again"
+        )
     return todo
 
 
