@@ -95,6 +95,19 @@ def _others(name: str, keep: Path) -> list[Path]:
     return [p for p in OUT.glob(f"{name}.*{SUFFIX}") if p != keep]
 
 
+def _decide(name: str, source: Path) -> tuple[Path | None, str]:
+    """How module `name` of this source loads now: its compiled file (or None for its source),
+    and the state `status` reports ("compiled", or why Python)."""
+    current = mode()
+    if current == "0":
+        return None, f"Python ({ENV}=0)"
+    compiled = artifact(name, source)
+    if compiled.exists():
+        return compiled, "compiled"
+    stale = bool(_others(name, compiled))
+    return None, "Python: changed since it was built" if stale else "Python: not built"
+
+
 class _Finder(importlib.abc.MetaPathFinder):
     """Loads a listed module's compiled file when it matches the module's source."""
 
@@ -108,24 +121,17 @@ class _Finder(importlib.abc.MetaPathFinder):
         spec = importlib.machinery.PathFinder.find_spec(fullname, path)
         if spec is None or spec.origin is None or not spec.origin.endswith(".py"):
             return None
-        current = mode()
-        if current == "0":
-            self.loaded[fullname] = f"Python ({ENV}=0)"
-            return None
-        compiled = artifact(fullname, Path(spec.origin))
-        if compiled.exists():
-            self.loaded[fullname] = "compiled"
+        compiled, why = _decide(fullname, Path(spec.origin))
+        self.loaded[fullname] = why
+        if compiled is not None:
             loader = importlib.machinery.ExtensionFileLoader(fullname, str(compiled))
             return importlib.util.spec_from_file_location(fullname, compiled, loader=loader)
-        stale = bool(_others(fullname, compiled))
-        why = "Python: changed since it was built" if stale else "Python: not built"
-        self.loaded[fullname] = why
-        if current == "require":
+        if mode() == "require":
             raise ImportError(
                 f"{fullname} runs as {why} and {ENV}=require: build it with "
                 "`python -m carrt.compiled build` (make compiled)"
             )
-        if stale and fullname not in self._warned:
+        if "changed" in why and fullname not in self._warned:
             self._warned.add(fullname)
             warnings.warn(
                 f"{fullname} runs as Python: its source changed since it was compiled "
@@ -144,20 +150,25 @@ def install() -> None:
         sys.meta_path.insert(0, _FINDER)
 
 
-def status() -> dict[str, str]:
-    """Per listed module, how it runs in this process ("compiled", or why Python), importing
-    it if it is not yet."""
-    for name in MODULES:
-        importlib.import_module(name)
+def status(load: bool = False) -> dict[str, str]:
+    """Per listed module, how it runs in this process ("compiled", or why Python): as it was
+    loaded, and for one not imported yet, as it would load now (`load`: import it, which for
+    `carrt.bc.inference` means torch, seconds a process that needs no policy would not spend)."""
+    if load:
+        for name in MODULES:
+            importlib.import_module(name)
     return {
-        name: _FINDER.loaded.get(name, "Python (imported before carrt.compiled)")
+        name: _FINDER.loaded[name]
+        if name in _FINDER.loaded
+        else "Python (imported before carrt.compiled)"
+        if name in sys.modules
+        else _decide(name, source_of(name))[1]
         for name in MODULES
     }
 
 
 def summary() -> str:
-    """One line: how many of the listed modules run compiled in this process."""
+    """One line: how many of the listed modules run (or would load) compiled in this process."""
     states = status()
     compiled = sum(state == "compiled" for state in states.values())
-    line = f"{compiled} of {len(states)} hot modules compiled"
-    return line
+    return f"{compiled} of {len(states)} hot modules compiled"

@@ -96,16 +96,11 @@ def main(argv: list[str] | None = None) -> None:
             + (f": {', '.join(built)}" if built else " (the others were up to date)")
         )
         return
-    for name, state in status().items():
+    states = status(load=True)
+    for name, state in states.items():
         print(f"  {name:28s} {state}")
-    print(
-        summary()
-        + (
-            ""
-            if all(s == "compiled" for s in status().values())
-            else ": the others run as Python, slower, with the same results"
-        )
-    )
+    every = all(state == "compiled" for state in states.values())
+    print(summary() + ("" if every else ": the others run as Python, slower, the same results"))
 
 
 if __name__ == "__main__":
