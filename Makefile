@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# The hot modules compiled by Cython from their unchanged source (carrt/compiled.py): only those
+# The hot modules compiled by Cython from their unchanged source (carrt/compiled/__init__.py): only those
 # missing or changed are compiled again, so that after the first build this takes a second. Every
 # target that runs code builds first. A module out of date with its source runs as Python (the
 # same records, slower) with a warning, until this builds it again.
