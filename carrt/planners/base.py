@@ -134,8 +134,8 @@ def collector_paused(explore: Callable) -> Callable:
     and the older ones from time to time, looking for reference cycles, and a run's structures
     hold none: what a run drops, reference counting frees at once. So the walk is pure cost
     (`python -m carrt.bench --only collector` measures it). The collector resumes as it was
-    when the run ends, and collects then whatever cycles the run left: a few per run, never per
-    iteration (tests/test_collector.py counts them).
+    when the run ends; the run has left it nothing to collect (tests/test_collector.py checks
+    that, planner by planner, bugs planted), so pausing it holds no memory past the run.
     """
 
     @functools.wraps(explore)
