@@ -635,7 +635,7 @@ def bench_compiled(budget: int = 20000, rounds: int = 3) -> None:
     from carrt import compiled
 
     print(f"\n== the hot modules compiled against as Python, DualHallway, budget {budget} ==")
-    if not all(compiled.artifact(name).exists() for name in compiled.MODULES):
+    if not compiled.built():
         print("  skipped: the hot modules are not built (make compiled)")
         return
     names = ["weighted_rrt", "frontier", "go_explore", "ca_rrt", "ca_frontier", "ca_go_explore"]

@@ -33,12 +33,8 @@ def _python(code: str, mode: str) -> str:
     return done.stdout
 
 
-def _built() -> bool:
-    return all(compiled.artifact(name).exists() for name in compiled.MODULES)
-
-
 needs_build = pytest.mark.skipif(
-    not _built(), reason="the hot modules are not built (make compiled)"
+    not compiled.built(), reason="the hot modules are not built (make compiled)"
 )
 
 

@@ -95,10 +95,14 @@ def _others(name: str, keep: Path) -> list[Path]:
     return [p for p in OUT.glob(f"{name}.*{SUFFIX}") if p != keep]
 
 
-def _decide(name: str, source: Path) -> tuple[Path | None, str]:
-    """How module `name` of this source loads now: its compiled file (or None for its source),
-    and the state `status` reports ("compiled", or why Python)."""
-    current = mode()
+def built() -> bool:
+    """Whether every listed module has a compiled file matching its source."""
+    return all(artifact(name).exists() for name in MODULES)
+
+
+def _decide(name: str, source: Path, current: str) -> tuple[Path | None, str]:
+    """How module `name` of this source loads in mode `current`: its compiled file (or None for
+    its source), and the state `status` reports ("compiled", or why Python)."""
     if current == "0":
         return None, f"Python ({ENV}=0)"
     compiled = artifact(name, source)
@@ -121,12 +125,13 @@ class _Finder(importlib.abc.MetaPathFinder):
         spec = importlib.machinery.PathFinder.find_spec(fullname, path)
         if spec is None or spec.origin is None or not spec.origin.endswith(".py"):
             return None
-        compiled, why = _decide(fullname, Path(spec.origin))
+        current = mode()
+        compiled, why = _decide(fullname, Path(spec.origin), current)
         self.loaded[fullname] = why
         if compiled is not None:
             loader = importlib.machinery.ExtensionFileLoader(fullname, str(compiled))
             return importlib.util.spec_from_file_location(fullname, compiled, loader=loader)
-        if mode() == "require":
+        if current == "require":
             raise ImportError(
                 f"{fullname} runs as {why} and {ENV}=require: build it with "
                 "`python -m carrt.compiled build` (make compiled)"
@@ -162,7 +167,7 @@ def status(load: bool = False) -> dict[str, str]:
         if name in _FINDER.loaded
         else "Python (imported before carrt.compiled)"
         if name in sys.modules
-        else _decide(name, source_of(name))[1]
+        else _decide(name, source_of(name), mode())[1]
         for name in MODULES
     }
 

@@ -249,10 +249,11 @@ class ArchiveWeights:
         self.level.append(level)
         self._live[entry] = 0.0 if terminal else 1.0
         self._dirty.add(entry)
-        self._set_level(entry, level)
+        self.relevel(entry, level)
         return entry
 
-    def _set_level(self, entry: int, level: int) -> None:
+    def relevel(self, entry: int, level: int) -> None:
+        """The entry's state is now one of this level (a new entry's, or a better state's)."""
         was, self.level[entry] = self.level[entry], level
         if self._lw == 1.0:
             return
@@ -267,10 +268,6 @@ class ArchiveWeights:
                 self._factor[e] = self._table(3, best - own)
         else:
             self._factor[entry] = self._table(3, best - level)
-
-    def relevel(self, entry: int, level: int) -> None:
-        """The entry's state was replaced by one of this level."""
-        self._set_level(entry, level)
 
     def touch(self, entry: int) -> None:
         """The entry's counts, neighbours or doors were changed in place."""
