@@ -203,6 +203,16 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     }
     goal = 100_000  # iterations/s every planner keeps at the full budget (issue #13)
     below = []
+
+    def rate_of(runs) -> float:
+        return statistics.median(r.iterations for _, r in runs) / statistics.median(
+            t for t, _ in runs
+        )
+
+    # the machine's speed drifts between runs of the bench; a planner's rate as a share of
+    # weighted RRT's, measured alongside it, does not
+    base = rate_of(rows["weighted_rrt"])
+    shares = {}
     for name, runs in rows.items():
         wall = statistics.median(t for t, _ in runs)
         iters = statistics.median(r.iterations for _, r in runs)
@@ -215,12 +225,13 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
             )
             continue
         rate = iters / wall
+        shares[name] = rate / base
         views = [
             r.extras["bc_view_cache_misses"] for _, r in runs if "bc_view_cache_misses" in r.extras
         ]
         print(
-            f"  {name:17s} {rate:9,.0f} iterations/s   ({wall:.3f} s per run)   "
-            f"{ratio:6.1f}x oracle"
+            f"  {name:17s} {rate:9,.0f} iterations/s   ({wall:.3f} s per run, "
+            f"{rate / base:4.2f}x weighted RRT's rate)   {ratio:6.1f}x oracle"
             + (f"   {statistics.median(views):4.0f} views through the network" if views else "")
         )
         if name in again:
@@ -232,6 +243,11 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     print(
         f"  every planner at >= {goal:,} iterations/s: "
         + ("yes" if not below else f"no ({', '.join(below)} below)")
+    )
+    slowest = min(shares, key=shares.get)
+    print(
+        f"  the slowest, {slowest}, at {shares[slowest]:.2f}x weighted RRT's rate "
+        f"(weighted RRT {base:,.0f} iterations/s in this run)"
     )
 
 
