@@ -203,19 +203,16 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     }
     goal = 100_000  # iterations/s every planner keeps at the full budget (issue #13)
     below = []
-
-    def rate_of(runs) -> float:
-        return statistics.median(r.iterations for _, r in runs) / statistics.median(
-            t for t, _ in runs
-        )
-
+    walls = {name: statistics.median(t for t, _ in runs) for name, runs in rows.items()}
+    iters_of = {
+        name: statistics.median(r.iterations for _, r in runs) for name, runs in rows.items()
+    }
+    rates = {name: iters_of[name] / walls[name] for name in rows if name != "oracle"}
     # the machine's speed drifts between runs of the bench; a planner's rate as a share of
     # weighted RRT's, measured alongside it, does not
-    base = rate_of(rows["weighted_rrt"])
-    shares = {}
+    base = rates["weighted_rrt"]
     for name, runs in rows.items():
-        wall = statistics.median(t for t, _ in runs)
-        iters = statistics.median(r.iterations for _, r in runs)
+        wall, iters = walls[name], iters_of[name]
         ratio = saturation[name] / saturation["oracle"]
         if name == "oracle":
             steps = statistics.median(r.env_steps for _, r in runs)
@@ -224,8 +221,7 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
                 f"({iters:.0f} expansions, {steps:,.0f} search steps)"
             )
             continue
-        rate = iters / wall
-        shares[name] = rate / base
+        rate = rates[name]
         views = [
             r.extras["bc_view_cache_misses"] for _, r in runs if "bc_view_cache_misses" in r.extras
         ]
@@ -244,9 +240,9 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
         f"  every planner at >= {goal:,} iterations/s: "
         + ("yes" if not below else f"no ({', '.join(below)} below)")
     )
-    slowest = min(shares, key=shares.get)
+    slowest = min(rates, key=rates.get)
     print(
-        f"  the slowest, {slowest}, at {shares[slowest]:.2f}x weighted RRT's rate "
+        f"  the slowest, {slowest}, at {rates[slowest] / base:.2f}x weighted RRT's rate "
         f"(weighted RRT {base:,.0f} iterations/s in this run)"
     )
 
