@@ -120,7 +120,21 @@ def _planner_configs() -> dict[str, object]:
     return planners
 
 
-def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) -> None:
+def _policies(planners: dict[str, object]) -> list:
+    """The cloned policies the planners draw from (each once: the CA planners share theirs)."""
+    found: dict[int, object] = {}
+    for planner in planners.values():
+        for holder in (getattr(planner, "prior", None), getattr(planner, "seeder", None)):
+            holder = getattr(holder, "prior", holder)  # a seeder's prior
+            policy = getattr(holder, "policy", None)
+            if policy is not None:
+                found[id(policy)] = policy
+    return list(found.values())
+
+
+def bench_planners(
+    env_id: str = "CARRT/DualHallway-v0", budget: int = 20000, rounds: int = 3
+) -> None:
     """Iterations per second of each planner at the full budget (no stop at saturation), and the
     fast RRT beside the straightforward one (deepcopy per node, minigrid's own step) on the same
     instance and random stream, so that both do exactly the same expansions; one core.
@@ -131,7 +145,15 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     of views, and a map's Problem its first-person view's tables). A planner with a cloned
     policy then pays for the views its cache has not met on that map (printed beside it), as it
     does in a sweep, and not for the process's first views (the ca_rrt section times those).
-    Such a planner is timed once more on its maps, met before: what those views cost it."""
+    Such a planner is timed once more on its maps, met before: what those views cost it.
+
+    The timed pass runs `rounds` times, each from the same point: the maps made anew (their
+    tables empty), the policies and the process's occlusion patterns knowing exactly what they
+    knew after the warm-ups, so that every round repeats the same runs with the same views to
+    meet (checked: the same records). A shared machine's noise only ever adds time, and comes
+    in bursts that a single pass cannot tell from a planner's cost; so a run counts by the least
+    of its rounds' times, and a planner by the median of those over its six maps."""
+    from carrt import view
     from carrt.planners.naive import NaiveRRT
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
@@ -150,7 +172,6 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     # each, new to the process: its own, from instance 1000 on
     warm_up = {name: [1000 + 10 * k + i for i in range(3)] for k, name in enumerate(planners)}
     timed_on = {name: [1003 + 10 * k + i for i in range(6)] for k, name in enumerate(planners)}
-    maps = {s: Problem.make(env_id, s) for name in planners for s in warm_up[name] + timed_on[name]}
     # as carrt.run does before its first run: what exists now (torch, the policies, the
     # problems) out of the collector's sight, so that a full collection during a run walks
     # what the run made, not the whole process
@@ -173,25 +194,47 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     print(f"  ratio                          {slow / fast:12.1f}x")
 
     print(
-        f"\n== planners on {env_id}, budget {budget} (full budget), median of six instances "
-        "each, every one new to the process after three others (instances 1000 on) =="
+        f"\n== planners on {env_id}, budget {budget} (full budget), each run on a map new to the "
+        f"process after three others (instances 1000 on), the least of {rounds} rounds; the "
+        "median of six maps =="
     )
     for name, planner in planners.items():
         for s in warm_up[name]:
-            timed(planner, maps[s], budget, s)
-    rows = {name: [] for name in planners}
-    for k in range(6):  # interleaved over planners, so that drift hits them alike
-        for name, planner in planners.items():
-            s = timed_on[name][k]
-            rows[name].append(timed(planner, maps[s], budget, s))
-    # and the planners with a cloned policy once more on their maps, now met before: every
-    # view of them known to the policy (what the first pass paid for them, beside it)
-    cloned = [name for name, runs in rows.items() if "bc_view_cache_misses" in runs[0][1].extras]
-    again = {name: [] for name in cloned}
-    for k in range(6):
-        for name in cloned:
-            s = timed_on[name][k]
-            again[name].append(timed(planners[name], maps[s], budget, s)[0])
+            timed(planner, Problem.make(env_id, s), budget, s)
+    policies = [(policy, policy.known()) for policy in _policies(planners)]
+    patterns = view.known_patterns()
+    cloned: list[str] = []
+    walls: dict[str, list[list[float]]] = {name: [[] for _ in range(6)] for name in planners}
+    again: dict[str, list[list[float]]] = {name: [[] for _ in range(6)] for name in planners}
+    results: dict[str, list] = {}  # each planner's records, the first round's
+    for r in range(rounds):
+        for policy, known in policies:
+            policy.recall(known)
+        view.recall_patterns(patterns)
+        maps = {s: Problem.make(env_id, s) for name in planners for s in timed_on[name]}
+        gc.freeze()
+        round_results: dict[str, list] = {name: [] for name in planners}
+        for k in range(6):  # interleaved over planners, so that drift hits them alike
+            for name, planner in planners.items():
+                t, result = timed(planner, maps[timed_on[name][k]], budget, timed_on[name][k])
+                walls[name][k].append(t)
+                round_results[name].append(result)
+        if r == 0:
+            results = round_results
+            cloned = [n for n, runs in results.items() if "bc_view_cache_misses" in runs[0].extras]
+        elif any(
+            (a.discoveries, a.env_steps, a.extras.get("bc_view_cache_misses"))
+            != (b.discoveries, b.env_steps, b.extras.get("bc_view_cache_misses"))
+            for name in planners
+            for a, b in zip(results[name], round_results[name], strict=True)
+        ):
+            raise AssertionError(f"round {r + 1} did not repeat the first round's runs")
+        # and the planners with a cloned policy once more on their maps, now met before: every
+        # view of them known to the policy (what the first pass paid for them, beside it)
+        for k in range(6):
+            for name in cloned:
+                s = timed_on[name][k]
+                again[name][k].append(timed(planners[name], maps[s], budget, s)[0])
     # "x oracle": the median saturation iteration (stopping there) over the oracle's, same
     # instances and streams
     saturation = {
@@ -203,19 +246,19 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
     }
     goal = 100_000  # iterations/s every planner keeps at the full budget (issue #13)
     below = []
-    walls = {name: statistics.median(t for t, _ in runs) for name, runs in rows.items()}
+    wall_of = {name: statistics.median(min(ts) for ts in walls[name]) for name in planners}
     iters_of = {
-        name: statistics.median(r.iterations for _, r in runs) for name, runs in rows.items()
+        name: statistics.median(r.iterations for r in runs) for name, runs in results.items()
     }
-    rates = {name: iters_of[name] / walls[name] for name in rows if name != "oracle"}
+    rates = {name: iters_of[name] / wall_of[name] for name in planners if name != "oracle"}
     # the machine's speed drifts between runs of the bench; a planner's rate as a share of
-    # weighted RRT's, measured alongside it, does not
+    # weighted RRT's, measured alongside it, drifts less
     base = rates["weighted_rrt"]
-    for name, runs in rows.items():
-        wall, iters = walls[name], iters_of[name]
+    for name, runs in results.items():
+        wall, iters = wall_of[name], iters_of[name]
         ratio = saturation[name] / saturation["oracle"]
         if name == "oracle":
-            steps = statistics.median(r.env_steps for _, r in runs)
+            steps = statistics.median(r.env_steps for r in runs)
             print(
                 f"  {name:17s} {wall:8.3f} s per instance "
                 f"({iters:.0f} expansions, {steps:,.0f} search steps)"
@@ -223,19 +266,21 @@ def bench_planners(env_id: str = "CARRT/DualHallway-v0", budget: int = 20000) ->
             continue
         rate = rates[name]
         views = [
-            r.extras["bc_view_cache_misses"] for _, r in runs if "bc_view_cache_misses" in r.extras
+            r.extras["bc_view_cache_misses"] for r in runs if "bc_view_cache_misses" in r.extras
         ]
         print(
             f"  {name:17s} {rate:9,.0f} iterations/s   ({wall:.3f} s per run, "
             f"{rate / base:4.2f}x weighted RRT's rate)   {ratio:6.1f}x oracle"
             + (f"   {statistics.median(views):4.0f} views through the network" if views else "")
         )
-        if name in again:
-            print(
-                f"  {'':17s} {iters / statistics.median(again[name]):9,.0f} on the maps met before"
-            )
+        if name in cloned:
+            met = statistics.median(min(ts) for ts in again[name])
+            print(f"  {'':17s} {iters / met:9,.0f} on the maps met before")
         if rate < goal:
             below.append(name)
+    # how much the rounds differed: a run's slowest round over its fastest, the median of all
+    spread = statistics.median(max(ts) / min(ts) for name in planners for ts in walls[name])
+    print(f"  a run's slowest round took {spread:.2f}x its fastest (the median over all runs)")
     print(
         f"  every planner at >= {goal:,} iterations/s: "
         + ("yes" if not below else f"no ({', '.join(below)} below)")

@@ -422,6 +422,17 @@ def forget(tiles: bool = False) -> None:
         BoundedGrid.tile_cache.clear()
 
 
+def known_patterns() -> dict[bytes, np.ndarray]:
+    """The process's occlusion patterns met so far, for `recall_patterns`."""
+    return dict(_HIDDEN)
+
+
+def recall_patterns(known: dict[bytes, np.ndarray]) -> None:
+    """Know exactly the occlusion patterns `known` holds (the benchmark's repeated rounds)."""
+    _HIDDEN.clear()
+    _HIDDEN.update(known)
+
+
 def atlas(tile_size: int = 8) -> TileAtlas:
     """The process's atlas at this tile size."""
     found = _ATLASES.get(tile_size)

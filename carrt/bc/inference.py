@@ -214,6 +214,15 @@ class TileConvLayer:
         self._by_content.clear()
         self._table = self._table[:0]
 
+    def known(self) -> tuple[dict[bytes, np.ndarray], np.ndarray]:
+        """The rows it holds, for `recall` (the table is replaced as it grows, never written)."""
+        return dict(self._by_content), self._table
+
+    def recall(self, known: tuple[dict[bytes, np.ndarray], np.ndarray]) -> None:
+        by_content, self._table = known
+        self._by_content.clear()
+        self._by_content.update(by_content)
+
     def from_tiles(self, kinds: np.ndarray, tiles: list[np.ndarray]) -> np.ndarray:
         """The output for a view given as tile kinds, indexes into `tiles` (an atlas's)."""
         if len(self._table) < len(tiles):

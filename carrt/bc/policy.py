@@ -50,6 +50,22 @@ class ClonedPolicy:
         if self.network is not None and self.network.reads_tiles:
             self.network.first.forget()
 
+    def known(self) -> tuple:
+        """What the policy knows now, for `recall`: its cache, and its first layer's rows per
+        tile."""
+        first = self.network.first if self.network is not None else None
+        rows = first.known() if first is not None and self.network.reads_tiles else None
+        return dict(self.cache), rows
+
+    def recall(self, known: tuple) -> None:
+        """Know exactly what it knew when `known` was taken, no more (the benchmark's repeated
+        rounds start each from the same point)."""
+        cache, rows = known
+        self.cache.clear()
+        self.cache.update(cache)
+        if rows is not None:
+            self.network.first.recall(rows)
+
     def probabilities(self, views: np.ndarray) -> np.ndarray:
         """Uncached: (N, 56, 56, 3) uint8 views -> (N, 7) probabilities, on the grid."""
         views = np.ascontiguousarray(views)
