@@ -318,33 +318,35 @@ def test_a_policy_that_forgets_answers_the_same(policy):
 
 
 def test_a_policy_recalls_exactly_what_it_knew(policy):
-    """`recall(known())` (the benchmark's repeated rounds): the views met after `known` are
+    """`recall(known())` (the benchmark's repeated rounds): the views cached after `known` are
     forgotten, those before kept, and the first layer's table of tiles is as it was."""
     from carrt import view
 
     policy.forget()
-    sim = Simulator.make(DUAL, 7)
-    signatures = []
-    for action in (2, 2, 1, 2, 2, 0, 2, 2):
-        sim.step(action)
-        signatures.append(sim.view_signature())
-    first = [policy.of_signature(s) for s in signatures[:4]]
-    for s, probs in zip(signatures[:4], first, strict=True):
-        policy.cache[s] = probs
-    known, patterns = policy.known(), view.known_patterns()
-    tiles = len(policy.network.first._table)
-    later = Simulator.make("CARRT/CascadingLockDoor-v0", 1)
-    for action in (2, 1, 2, 2, 0, 2):
-        later.step(action)
-        policy.cache[later.view_signature()] = policy.of_signature(later.view_signature())
-    assert len(policy.network.first._table) > tiles  # new kinds of tile were met
-    policy.recall(known)
-    view.recall_patterns(patterns)
-    assert set(policy.cache) == set(signatures[:4])
-    assert len(policy.network.first._table) == tiles
-    assert view.known_patterns().keys() == patterns.keys()
-    assert [policy.cache[s] for s in signatures[:4]] == first
-    assert [policy.of_signature(s) for s in signatures[:4]] == first  # the table recomputes
+    try:
+        sim = Simulator.make(DUAL, 7)
+        signatures = []
+        for action in (2, 2, 1, 2, 2, 0, 2, 2):
+            sim.step(action)
+            signatures.append(sim.view_signature())
+        first = [policy.of_signature(s) for s in signatures]
+        for k, s in enumerate(signatures):
+            policy.cache[s] = ("cached", k)
+        known, patterns = policy.known(), view.known_patterns()
+        tiles = len(policy.network.first._table)
+        later = Simulator.make("CARRT/CascadingLockDoor-v0", 1)
+        for action in (2, 1, 2, 2, 0, 2):
+            later.step(action)
+            policy.cache[later.view_signature()] = policy.of_signature(later.view_signature())
+        assert len(policy.network.first._table) > tiles  # new kinds of tile were met
+        policy.recall(known)
+        view.recall_patterns(patterns)
+        assert policy.cache == {s: ("cached", k) for k, s in enumerate(signatures)}
+        assert len(policy.network.first._table) == tiles
+        assert view.known_patterns().keys() == patterns.keys()
+        assert [policy.of_signature(s) for s in signatures] == first  # the table grows again
+    finally:
+        policy.forget()  # (the fixture's policy, for the tests after this one)
 
 
 def test_a_network_over_pixels_is_asked_through_the_image():

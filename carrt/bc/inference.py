@@ -145,6 +145,10 @@ class ResidualLayer:
         return self.relu(out)
 
 
+# np.dot itself, without the check for other array types that np.dot makes in Python first
+_dot = getattr(np.dot, "_implementation", np.dot)
+
+
 class LinearLayer:
     """A fully connected layer over a vector that ends in a 1 (the bias's input), giving one
     that does too unless it is the last layer. `layout`, for the first one after the maps: the
@@ -167,7 +171,7 @@ class LinearLayer:
         self.out_shape = (full.shape[1],)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        return np.dot(x, self.weight)  # one view: a vector, which np.dot takes fastest
+        return _dot(x, self.weight)  # one view: a vector, which np.dot takes fastest
 
 
 class TileConvLayer:
@@ -366,7 +370,7 @@ def compile_network(model: nn.Module, view_shape=(56, 56, 3)) -> NumpyNetwork | 
             layers.append(_ReLU(array))
         elif isinstance(m, nn.Flatten):
             layout, flattened = _layout(shape), True
-            layers.append(np.ravel)
+            layers.append(np.ndarray.ravel)  # (np.ravel's own checks, a Python call, skipped)
             array = (layout.size,)
         elif isinstance(m, nn.Linear):
             if not flattened:

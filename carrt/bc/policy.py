@@ -15,7 +15,7 @@ from carrt.bc.checkpoint import is_shipped
 from carrt.bc.inference import compile_network, on_grid, softmax
 from carrt.bc.model import TILE_SIZE, VIEW_SHAPE
 from carrt.bc.train import as_demo, as_dict, ensure_checkpoint, load_model
-from carrt.view import KIND_DTYPE, atlas, kinds_of, view_size
+from carrt.view import KIND_DTYPE, atlas, view_size
 
 
 class ClonedPolicy:
@@ -85,9 +85,10 @@ class ClonedPolicy:
                 f"reads {VIEW_SHAPE[0]}x{VIEW_SHAPE[1]} views, {CELLS}x{CELLS} cells of "
                 f"{TILE_SIZE} px"
             )
-        tiles = atlas(TILE_SIZE)
-        if self.network is not None and self.network.reads_tiles:
-            return on_grid(softmax(self.network.logits_of_tiles(kinds_of(signature), tiles.tiles)))
+        tiles, network = atlas(TILE_SIZE), self.network
+        if network is not None and network.reads_tiles:  # the tile kinds, flat, in image order
+            kinds = np.frombuffer(signature, dtype=KIND_DTYPE)
+            return on_grid(softmax(network.logits_of_tiles(kinds, tiles.tiles)))
         return self.probabilities(tiles.image(signature)[None])[0].tolist()
 
 

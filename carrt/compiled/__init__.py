@@ -1,7 +1,8 @@
 """The planners' hot modules, compiled by Cython from their own Python source, when built.
 
 Every iteration of a planner runs through a few modules (`MODULES`: the simulator, the views,
-the planners' loops and priors, the network's numpy form, the bug monitor). Cython compiles
+the planners' loops and priors, the network's numpy form and the policy that asks it, the bug
+monitor). Cython compiles
 each one as it is, with no type declared and no line changed: the same Python objects and the
 same operations on them (Python ints, floats, dicts, lists, the same libm calls), without the
 interpreter's dispatch of every bytecode. So a compiled module gives the same numbers as its
@@ -53,6 +54,7 @@ MODULES = (
     "carrt.planners.seeders",
     "carrt.planners.tree",
     "carrt.bc.inference",
+    "carrt.bc.policy",
     "carrt.bugs.kinds",
     "carrt.bugs.monitor",
 )
