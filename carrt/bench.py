@@ -1,7 +1,8 @@
 """`make bench`: costs measured side by side in one run, printed as ratios.
 
 These machines are shared and noisy: absolute times drift between runs, ratios measured in the
-same run hold. Each section times its contenders interleaved, in rounds, and reports the median.
+same run hold. Each section times its contenders interleaved, in rounds, and reports the median
+(the planners section, each run's fastest round: `bench_planners`).
 
     python -m carrt.bench                  # every section
     python -m carrt.bench --only sim       # one section (see --help for them all)
@@ -178,7 +179,7 @@ def bench_planners(
     gc.freeze()
 
     # like for like: same expansions, so the ratio is the cost of an expansion
-    like_iters = 3000
+    like_iters = min(3000, budget)
     fast_t, naive_t = [], []
     for s in seeds:
         tf, rf = timed(weighted, probs[s], like_iters, s)
