@@ -2,13 +2,13 @@
 
 Every iteration of a planner runs through a few modules (`MODULES`: the simulator, the views,
 the planners' loops and priors, the network's numpy form and the policy that asks it, the bug
-monitor). Cython compiles
-each one as it is, with no type declared and no line changed: the same Python objects and the
-same operations on them (Python ints, floats, dicts, lists, the same libm calls), without the
-interpreter's dispatch of every bytecode. So a compiled module gives the same numbers as its
-source, and every record is the same either way: tests/test_compiled.py runs planners both ways
-and compares their records, and the golden records hold for both. The C compiler is told not to
-fuse a multiply and an add (`-ffp-contract=off`), which would round differently.
+monitor). Cython compiles each one as it is, with no type declared and no line changed: the
+same Python objects and the same operations on them (Python ints, floats, dicts, lists, the same
+libm calls), without the interpreter's dispatch of every bytecode. So a compiled module gives
+the same numbers as its source, and every record is the same either way: tests/test_compiled.py
+runs planners both ways and compares their records, and the golden records hold for both. The C
+compiler is told not to fuse a multiply and an add (`-ffp-contract=off`), which would round
+differently.
 
     python -m carrt.compiled build     # compile what is missing or out of date (`make compiled`)
     python -m carrt.compiled status    # which modules run compiled, and why not the others
