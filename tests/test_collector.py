@@ -45,16 +45,28 @@ def _run(planner: str, budget: int, bug: str = "all"):
 
 
 @pytest.mark.parametrize("planner", PLANNERS)
-def test_a_run_pauses_the_collector_and_leaves_no_cycles(planner):
+def test_a_run_pauses_the_collector(planner):
     assert gc.isenabled()
     problem, result, seen = _run(planner, 3000)
     assert seen and not any(seen)  # paused throughout the run
     assert gc.isenabled()  # and resumed after it
-    del result
-    # the problem (its map, its bugs, the configs) is alive: whatever the collector finds now
-    # is garbage the run made, in cycles
-    assert gc.collect() == 0
     assert problem.sim.steps > 0
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_a_run_leaves_no_cycles(planner):
+    """Run with the collector off, before and after (a resumed collector would collect at the
+    first allocation after the run, and hide the cycles from the count below)."""
+    gc.disable()
+    try:
+        problem, result, _ = _run(planner, 3000)
+        del result
+        # the problem (its map, its bugs, the configs) is alive: whatever the collector finds
+        # now is garbage the run made, in cycles, which only a collection would have freed
+        assert gc.collect() == 0
+        assert problem.sim.steps > 0
+    finally:
+        gc.enable()
 
 
 def test_a_paused_collector_stays_paused():

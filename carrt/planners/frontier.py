@@ -548,6 +548,11 @@ class Frontier:
         if progress is not None:
             progress(iteration, len(found))
         sim.restore(root)
+        # Compiled, the nested functions share one closure, which holds those that others call:
+        # a cycle through which the whole run (its states, heaps, tables) would stay alive until
+        # the cyclic collector ran. Dropping them here lets reference counting free the run.
+        path = around = ahead_class = interact_class = face_class = turn_class = None  # noqa: F811
+        classify = add = None
         return ExplorationResult(
             discoveries=found.rows,
             iterations=iteration,

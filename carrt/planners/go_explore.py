@@ -583,6 +583,8 @@ class GoExplore:
                 progress(iteration, len(found))
         if progress is not None:
             progress(iteration, len(found))
+        # the nested functions' shared closure, a cycle once compiled: as Frontier.explore does
+        add = passed = replace = None
         return ExplorationResult(
             discoveries=found.rows,
             iterations=iteration,
