@@ -121,18 +121,6 @@ def _planner_configs() -> dict[str, object]:
     return planners
 
 
-def _policies(planners: dict[str, object]) -> list:
-    """The cloned policies the planners draw from (each once: the CA planners share theirs)."""
-    found: dict[int, object] = {}
-    for planner in planners.values():
-        for holder in (getattr(planner, "prior", None), getattr(planner, "seeder", None)):
-            holder = getattr(holder, "prior", holder)  # a seeder's prior
-            policy = getattr(holder, "policy", None)
-            if policy is not None:
-                found[id(policy)] = policy
-    return list(found.values())
-
-
 def bench_planners(
     env_id: str = "CARRT/DualHallway-v0", budget: int = 20000, rounds: int = 3
 ) -> None:
@@ -155,6 +143,7 @@ def bench_planners(
     in bursts that a single pass cannot tell from a planner's cost; so a run counts by the least
     of its rounds' times, and a planner by the median of those over its six maps."""
     from carrt import view
+    from carrt.bc import policy as policy_module
     from carrt.planners.naive import NaiveRRT
 
     def timed(planner, prob: Problem, n_iter: int, rng_seed: int = 0):
@@ -202,7 +191,7 @@ def bench_planners(
     for name, planner in planners.items():
         for s in warm_up[name]:
             timed(planner, Problem.make(env_id, s), budget, s)
-    policies = [(policy, policy.known()) for policy in _policies(planners)]
+    policies = [(policy, policy.known()) for policy in policy_module.loaded()]
     patterns = view.known_patterns()
     cloned: list[str] = []
     walls: dict[str, list[list[float]]] = {name: [[] for _ in range(6)] for name in planners}

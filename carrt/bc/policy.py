@@ -101,6 +101,12 @@ SIGNATURE_BYTES = CELLS * CELLS * np.dtype(KIND_DTYPE).itemsize
 _LOADED: dict[str, ClonedPolicy] = {}
 
 
+def loaded() -> list[ClonedPolicy]:
+    """Every policy this process has loaded, each once (the CA planners of one checkpoint
+    share theirs)."""
+    return list(_LOADED.values())
+
+
 def unload_all() -> None:
     """Forget every policy this process loaded, as a new process knows none: the next
     `load_policy` reads its checkpoint again (the benchmark's cold start)."""
