@@ -149,13 +149,19 @@ def test_the_prior_is_asked_at_the_state_the_simulator_stands_at():
     ca = planner("env=cascading_lock_door")
     sim = problem.sim
     signatures: list = []
-    draw = ca.prior.draw
+    start = ca.prior.start
 
-    def draw_here(node, state, iteration, u):
-        signatures.append((state, sim.view_signature()))
-        return draw(node, state, iteration, u)
+    def start_watching(problem):  # the run's draw is bound at its start (ClonedPrior)
+        start(problem)
+        draw = ca.prior.draw
 
-    ca.prior.draw = draw_here
+        def draw_here(node, state, iteration, u):
+            signatures.append((state, sim.view_signature()))
+            return draw(node, state, iteration, u)
+
+        ca.prior.draw = draw_here
+
+    ca.prior.start = start_watching
     ca.explore(problem, np.random.default_rng(0), 300, stop_at_saturation=False)
     assert len(signatures) == 300
     sim.restore(problem.start)  # the simulator elsewhere: the state alone decides

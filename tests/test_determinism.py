@@ -98,8 +98,15 @@ def run_draws(policy: ClonedPolicy, env_id: str, instance: int, budget: int):
 
         return logged
 
-    # the rollouts draw from pi_BC (draw_cloned), the loop from the smoothed prior (draw)
-    prior.draw, prior.draw_cloned = logging(prior.draw), logging(prior.draw_cloned)
+    # the rollouts draw from pi_BC (draw_cloned), the loop from the smoothed prior (draw):
+    # both wrapped once the run's start has bound them (ClonedPrior's docstring)
+    start = prior.start
+
+    def logged_start(problem):
+        start(problem)
+        prior.draw, prior.draw_cloned = logging(prior.draw), logging(prior.draw_cloned)
+
+    prior.start = logged_start
     result = planner.explore(problem, np.random.default_rng(instance), budget, False)
     return actions, result, list(policy.cache)
 

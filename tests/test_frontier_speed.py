@@ -105,6 +105,61 @@ def test_the_cloned_priors_action_weights_are_its_cumulatives_differences(ca_fro
             assert got == pytest.approx(want, rel=1e-12, abs=1e-15)
 
 
+@pytest.mark.parametrize("kind", ["ClonedPrior", "StateClonedPrior"])
+def test_the_functions_a_cloned_prior_binds_at_start_give_what_its_methods_give(
+    ca_frontier, kind
+):
+    """`start` binds the run's `action_weights`, `draw` and `draw_cloned`; asked in the same
+    order, they give exactly what the methods give, by node and by state, before and past the
+    switch, and the same counts."""
+    from carrt.planners import priors
+
+    base = ca_frontier.prior
+    problem = Problem.make("CARRT/DualHallway-v0", 2)
+    states = tree_states(problem, 1500)
+    switch = int(base.smoothing.switch_at())
+    rng = np.random.default_rng(0)
+    asks = [
+        (node, k, iteration, float(u))
+        for k in range(len(states))
+        for node, iteration, u in [
+            (k, 0, rng.random()),
+            (None, k, rng.random()),
+            (k, switch + k, rng.random()),
+            (None, switch - 1, rng.random()),
+        ]
+    ]
+    answers, counts = [], []
+    cls = getattr(priors, kind)
+    known = base.policy.known()
+    for bound in (True, False):
+        base.policy.recall(known)  # the same views new to the policy, for the same counts
+        prior = cls(base.policy, base.smoothing, base.fallback.weights)
+        prior.start(problem)
+        got = []
+        for node, k, iteration, u in asks:
+            state = states[k]
+            if bound:
+                weights, draw, cloned = prior.action_weights, prior.draw, prior.draw_cloned
+            else:  # the methods themselves, past the instance's bound functions
+                weights, draw, cloned = (
+                    getattr(cls, name).__get__(prior)
+                    for name in ("action_weights", "draw", "draw_cloned")
+                )
+            got.append(
+                (
+                    weights(node, state, iteration, [0, 2, 5, 6]),
+                    draw(node, state, iteration, u),
+                    cloned(node, state, iteration, u),
+                )
+            )
+        answers.append(got)
+        counts.append((prior.hits, prior.shared_hits, prior.misses))
+    assert answers[0] == answers[1]
+    assert counts[0] == counts[1] and counts[0][0] > 0
+    assert len({draw for _, draw, _ in answers[0]}) > 2  # drawn, not one action throughout
+
+
 def test_a_views_signature_does_not_depend_on_what_the_view_met_before():
     problem = Problem.make("CARRT/DualHallway-v0", 1)
     states = tree_states(problem, 3000)

@@ -109,6 +109,12 @@ class LaplaceSmoothing:
         if alpha0 < 0 or rate < 0:
             raise ValueError(f"alpha0={alpha0} and rate={rate} must be non-negative")
         self.alpha0, self.rate, self.cutoff = float(alpha0), float(rate), cutoff
+        self._weights, self._draw = _laplace(self.alpha0, self.rate, cutoff)
+
+    def bind(self):
+        """`action_weights` and `draw` as plain functions of their arguments, the schedule's
+        numbers bound in (a prior asks them at every node or iteration: no attribute to read)."""
+        return self._weights, self._draw
 
     def alpha(self, iteration: int) -> float:
         return self.alpha0 + self.rate * iteration
@@ -136,20 +142,30 @@ class LaplaceSmoothing:
         the paper's formula: (p(a) + alpha) / (1 + alpha |A|), p(a) the difference of two
         entries of the cumulative (exact: the cloned probabilities lie on a grid,
         carrt.bc.inference.on_grid). The differences of `smooth`'s cumulative, to rounding."""
-        alpha = self.alpha0 + self.rate * iteration
-        if self.cutoff is not None and alpha >= self.cutoff:
+        return self._weights(raw_cum, iteration, actions)
+
+    def draw(self, raw_cum: list[float], iteration: int, u: float) -> int | None:
+        """The action u draws from the smoothed probabilities (None once the hand weights take
+        over): the first k with raw_cum[k] + alpha (k + 1) > u (1 + alpha |A|), which is
+        `smooth`'s cumulative inverted without building it, as the loop does every iteration."""
+        return self._draw(raw_cum, iteration, u)
+
+
+def _laplace(alpha0: float, rate: float, cutoff: float | None):
+    """`LaplaceSmoothing.action_weights` and `.draw` for these numbers, as closures."""
+
+    def action_weights(raw_cum, iteration, actions):
+        alpha = alpha0 + rate * iteration
+        if cutoff is not None and alpha >= cutoff:
             return None
         scale = 1.0 + alpha * N_ACTIONS
         return [
             ((raw_cum[a] - raw_cum[a - 1] if a else raw_cum[0]) + alpha) / scale for a in actions
         ]
 
-    def draw(self, raw_cum: list[float], iteration: int, u: float) -> int | None:
-        """The action u draws from the smoothed probabilities (None once the hand weights take
-        over): the first k with raw_cum[k] + alpha (k + 1) > u (1 + alpha |A|), which is
-        `smooth`'s cumulative inverted without building it, as the loop does every iteration."""
-        alpha = self.alpha0 + self.rate * iteration
-        if self.cutoff is not None and alpha >= self.cutoff:
+    def draw(raw_cum, iteration, u):
+        alpha = alpha0 + rate * iteration
+        if cutoff is not None and alpha >= cutoff:
             return None
         v = u * (raw_cum[-1] + alpha * N_ACTIONS)
         # unrolled over minigrid's seven actions: a draw runs every iteration, and a loop's
@@ -167,6 +183,8 @@ class LaplaceSmoothing:
         if raw_cum[5] + alpha * 6 > v:
             return 5
         return 6
+
+    return action_weights, draw
 
 
 class NoSmoothing:
@@ -187,6 +205,64 @@ class NoSmoothing:
         return bisect_right(raw_cum, u * raw_cum[-1])
 
 
+class _RunViews:
+    """One run's look-ups of the cloned probabilities: the cumulative of each node's view, kept
+    by node, and of each view the run has met, kept by its signature; and how the views first
+    met in the run came (from the policy's cache or its network)."""
+
+    def __init__(self, policy, signature):
+        self.policy = policy
+        self.signature = signature  # the view's signature of a state of the run's map
+        self.by_node: dict[int, list[float]] = {}
+        self.by_view: dict[bytes, list[float]] = {}
+        self.unkept = 0  # look-ups for no node (a state of no tree): not kept in by_node
+        self.shared_hits = self.misses = 0
+        self.inference_s = 0.0
+
+    def raw(self, node: int | None, state: State) -> list[float]:
+        """The cumulative cloned probabilities of the view at `state`, kept by node (a node's
+        state never changes)."""
+        raw = self.by_node.get(node)  # (None for node None: nothing is kept under None)
+        if raw is None:
+            signature = self.signature(state)
+            raw = self.by_view.get(signature)
+            if raw is None:
+                raw = self.first(signature)
+            if node is None:
+                self.unkept += 1
+            else:
+                self.by_node[node] = raw
+        return raw
+
+    def first(self, signature: bytes) -> list[float]:
+        """The cumulative of a view this run has not met: from the policy's cache, or the
+        network."""
+        policy = self.policy
+        cum = policy.cache.get(signature)
+        if cum is None:  # a view the network has not seen: ask it
+            self.misses += 1
+            start = time.perf_counter()
+            probs = policy.of_signature(signature)
+            self.inference_s += time.perf_counter() - start
+            # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
+            # sums are exact, so this cumulative and every draw from it are the same on
+            # every machine; the last is 1 whatever policy is asked
+            cum = list(accumulate(probs))
+            cum[-1] = 1.0
+            policy.cache[signature] = cum
+        else:
+            self.shared_hits += 1
+        self.by_view[signature] = cum
+        return cum
+
+
+def _smoothing_functions(smoothing):
+    """A smoothing's `action_weights` and `draw`, as it binds them (`LaplaceSmoothing.bind`)
+    or as its methods."""
+    bind = getattr(smoothing, "bind", None)
+    return bind() if bind is not None else (smoothing.action_weights, smoothing.draw)
+
+
 class ClonedPrior(Prior):
     """CA-RRT's prior: the cloned policy's probabilities for the view at the node, smoothed,
     with a switch to the hand weights once the smoothing reaches its cutoff.
@@ -196,6 +272,13 @@ class ClonedPrior(Prior):
     signature (`Simulator.view_signature`, a few microseconds), so that a view goes through the
     network once however many states share it. The policy's cache, keyed the same way, carries
     views over from earlier runs of the process, on any map.
+
+    The methods say what the prior gives. `start` binds, for its run, functions that give the
+    same as `action_weights`, `draw` and `draw_cloned` over that run's tables, as instance
+    attributes under those names: a planner asks one at every node or iteration, and a bound
+    function reads no attribute (tests/test_frontier_speed.py checks that they agree). None of
+    them refers to the prior, so no cycle holds a run's tables. To watch a run's draws, wrap
+    them after `start`.
     """
 
     def __init__(self, policy, smoothing, fallback: Sequence[float]):
@@ -206,83 +289,105 @@ class ClonedPrior(Prior):
 
     def start(self, problem: Problem) -> None:
         # = sim.view_signature, one call fewer, and given the state: no reading it back
-        self._signature = problem.sim.fpv.signature
-        self._node: dict[int, list[float]] = {}
-        self._view: dict[bytes, list[float]] = {}
-        self._unkept = 0  # look-ups for no node (a state of no tree): not kept in _node
-        self.shared_hits = self.misses = 0
-        self.inference_s = 0.0
+        self._run = _RunViews(self.policy, problem.sim.fpv.signature)
+        for name, function in self._bind(self._run).items():
+            setattr(self, name, function)
+
+    def _bind(self, run: _RunViews) -> dict:
+        """This run's `action_weights`, `draw` and `draw_cloned`, over `run`'s tables."""
+        by_node, by_view, signature, first, raw_of = (
+            run.by_node,
+            run.by_view,
+            run.signature,
+            run.first,
+            run.raw,
+        )
+        switch = self._switch
+        smooth_weights, smooth_draw = _smoothing_functions(self.smoothing)
+        fallback_weights, fallback_draw = self.fallback.action_weights, self.fallback.draw
+
+        def action_weights(node, state, iteration, actions):
+            if iteration < switch:
+                raw = by_node.get(node)
+                if raw is None:  # `run.raw`, inline: a Frontier asks at every new node
+                    if node is None:
+                        raw = raw_of(node, state)
+                    else:
+                        key = signature(state)
+                        raw = by_view.get(key)
+                        if raw is None:
+                            raw = first(key)
+                        by_node[node] = raw
+                found = smooth_weights(raw, iteration, actions)
+                if found is not None:
+                    return found
+            return fallback_weights(node, state, iteration, actions)
+
+        def draw(node, state, iteration, u):
+            if iteration < switch:
+                raw = by_node.get(node)
+                if raw is None:
+                    raw = raw_of(node, state)
+                action = smooth_draw(raw, iteration, u)
+                if action is not None:
+                    return action
+            return fallback_draw(node, state, iteration, u)
+
+        def draw_cloned(node, state, iteration, u):
+            raw = by_node.get(node)
+            if raw is None:
+                raw = raw_of(node, state)
+            return bisect_right(raw, u)  # raw[-1] is 1.0 exactly (`_RunViews.first`)
+
+        return {"action_weights": action_weights, "draw": draw, "draw_cloned": draw_cloned}
 
     @property
     def hits(self) -> int:
         """Look-ups of a view this run had met already: every look-up past the node's record
-        (one per node kept, one per state of no node) but each view's first (`_first_in_run`).
-        Counted at the end, not at each look-up, which runs at every new node."""
-        return len(self._node) + self._unkept - len(self._view)
+        (one per node kept, one per state of no node) but each view's first."""
+        run = self._run
+        return len(run.by_node) + run.unkept - len(run.by_view)
+
+    @property
+    def shared_hits(self) -> int:
+        """Views first met in this run that the policy's cache held (from an earlier run)."""
+        return self._run.shared_hits
+
+    @property
+    def misses(self) -> int:
+        """Views that went through the network in this run."""
+        return self._run.misses
+
+    @property
+    def inference_s(self) -> float:
+        return self._run.inference_s
 
     def raw(self, state: State) -> list[float]:
-        """Cumulative cloned probabilities of the view at `state` (the sim must be at `state`)."""
-        return self._raw_at(None, state)
-
-    def _raw_at(self, node: int | None, state: State) -> list[float]:
-        """`raw`, kept per node (a node's state never changes); the look-ups a planner makes at
-        every node inline, what a view new to the run costs in `_first_in_run`."""
-        raw = self._node.get(node)  # (None for node None: nothing is kept under None)
-        if raw is None:
-            signature = self._signature(state)
-            raw = self._view.get(signature)
-            if raw is None:
-                raw = self._first_in_run(signature)
-            if node is None:
-                self._unkept += 1
-            else:
-                self._node[node] = raw
-        return raw
-
-    def _first_in_run(self, signature: bytes) -> list[float]:
-        """The cumulative of a view this run has not met: from the policy's cache, or the
-        network."""
-        cum = self.policy.cache.get(signature)
-        if cum is None:  # a view the network has not seen: ask it
-            self.misses += 1
-            start = time.perf_counter()
-            probs = self.policy.of_signature(signature)
-            self.inference_s += time.perf_counter() - start
-            # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
-            # sums are exact, so this cumulative and every draw from it are the same on
-            # every machine; the last is 1 whatever policy is asked
-            cum = list(accumulate(probs))
-            cum[-1] = 1.0
-            self.policy.cache[signature] = cum
-        else:
-            self.shared_hits += 1
-        self._view[signature] = cum
-        return cum
+        """Cumulative cloned probabilities of the view at `state`, a state of the run's map."""
+        return self._run.raw(None, state)
 
     def cumulative(self, node: int | None, state: State, iteration: int) -> list[float]:
-        """The smoothed cumulative probabilities at the node (the sim must be at `state`)."""
+        """The smoothed cumulative probabilities at the node."""
         if iteration >= self._switch:
             return self.fallback.cumulative()
-        smoothed = self.smoothing.smooth(self._raw_at(node, state), iteration)
+        smoothed = self.smoothing.smooth(self._run.raw(node, state), iteration)
         return self.fallback.cumulative() if smoothed is None else smoothed
 
     def action_weights(
         self, node: int | None, state: State, iteration: int, actions: Sequence[int]
     ) -> list[float]:
         """`Prior.action_weights`, from the smoothing's own (`LaplaceSmoothing.action_weights`):
-        only the entries asked for are computed (the sim must be at `state`)."""
+        only the entries asked for are computed."""
         if iteration < self._switch:
-            found = self.smoothing.action_weights(self._raw_at(node, state), iteration, actions)
+            raw = self._run.raw(node, state)
+            found = self.smoothing.action_weights(raw, iteration, actions)
             if found is not None:
                 return found
         return self.fallback.action_weights(node, state, iteration, actions)
 
     def draw(self, node: int | None, state: State, iteration: int, u: float) -> int:
         if iteration < self._switch:
-            raw = self._node.get(node)
-            if raw is None:
-                raw = self._raw_at(node, state)
-            action = self.smoothing.draw(raw, iteration, u)
+            action = self.smoothing.draw(self._run.raw(node, state), iteration, u)
             if action is not None:
                 return action
         return self.fallback.draw(node, state, iteration, u)
@@ -290,10 +395,7 @@ class ClonedPrior(Prior):
     def draw_cloned(self, node: int | None, state: State, iteration: int, u: float) -> int:
         """The action u draws from the cloned probabilities themselves, neither smoothed nor
         switched: pi_BC, which the paper's Algorithm 1 rolls out (line 4)."""
-        raw = self._node.get(node)
-        if raw is None:
-            raw = self._raw_at(node, state)
-        return bisect_right(raw, u)  # raw[-1] is 1.0 exactly (see raw)
+        return bisect_right(self._run.raw(node, state), u)  # raw[-1] is 1.0 exactly
 
     def stats(self) -> dict:
         meta = getattr(self.policy, "meta", {})
@@ -321,8 +423,29 @@ class StateClonedPrior(ClonedPrior):
     (the rollouts'), it is ClonedPrior."""
 
     def start(self, problem: Problem) -> None:
-        super().start(problem)
         self._by_state: dict = {}
+        super().start(problem)
+
+    def _bind(self, run: _RunViews) -> dict:
+        functions = super()._bind(run)
+        by_node_draw, by_state, raw_of = functions["draw"], self._by_state, run.raw
+        switch = self._switch
+        smooth_draw = _smoothing_functions(self.smoothing)[1]
+        fallback_draw = self.fallback.draw
+
+        def draw(node, state, iteration, u):
+            if node is not None or iteration >= switch:
+                return by_node_draw(node, state, iteration, u)
+            raw = by_state.get(state)
+            if raw is None:
+                raw = by_state[state] = raw_of(None, state)
+            else:
+                run.unkept += 1  # a look-up of no node, which `hits` counts
+            action = smooth_draw(raw, iteration, u)
+            return fallback_draw(node, state, iteration, u) if action is None else action
+
+        functions["draw"] = draw
+        return functions
 
     def draw(self, node: int | None, state, iteration: int, u: float) -> int:
         if node is not None or iteration >= self._switch:
@@ -331,6 +454,6 @@ class StateClonedPrior(ClonedPrior):
         if raw is None:
             raw = self._by_state[state] = self.raw(state)
         else:
-            self._unkept += 1  # a look-up of no node, which `hits` counts
+            self._run.unkept += 1  # a look-up of no node, which `hits` counts
         action = self.smoothing.draw(raw, iteration, u)
         return self.fallback.draw(node, state, iteration, u) if action is None else action
