@@ -106,9 +106,7 @@ def test_the_cloned_priors_action_weights_are_its_cumulatives_differences(ca_fro
 
 
 @pytest.mark.parametrize("kind", ["ClonedPrior", "StateClonedPrior"])
-def test_the_functions_a_cloned_prior_binds_at_start_give_what_its_methods_give(
-    ca_frontier, kind
-):
+def test_the_functions_a_cloned_prior_binds_give_what_its_methods_give(ca_frontier, kind):
     """`start` binds the run's `action_weights`, `draw` and `draw_cloned`; asked in the same
     order, they give exactly what the methods give, by node and by state, before and past the
     switch, and the same counts."""
