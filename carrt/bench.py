@@ -387,10 +387,12 @@ def bench_views(env_id: str = "CARRT/DualHallway-v0") -> None:
     view = sim.first_person_view()
     one, batch = (torch.from_numpy(view[None]), torch.from_numpy(np.stack([view] * 32)))
 
+    sign = sim.fpv.signer()  # as CA-RRT's prior asks it, given the state
+
     def signature(n: int) -> None:  # new states, as CA-RRT meets them
         for i in range(n):
             sim.restore(states[i % len(states)])
-            sim.view_signature()
+            sign(states[i % len(states)])
 
     def render(n: int) -> None:
         for i in range(n):

@@ -293,20 +293,38 @@ class FirstPersonView:
 
         Of the Simulator's current state, or of `state`, a state of this map, wherever the
         Simulator stands: a view is a function of the state and the map's static part alone."""
-        # Keyed by the pose, the codes of the fixed objects its window can hold
-        # (`_fixed_getter`) and the movable objects' codes: a few operations a state. A key new
-        # to the map finds its signature by what is in its window (`_signature_of`).
-        x, y, d, codes = self.sim.snapshot() if state is None else state
-        pose = (y * self._width + x) * 4 + d
-        getter = self._fixed_in_sight[pose]
-        if getter is _UNSET:
-            getter = self._fixed_getter(x, y, d)
-        key: tuple = (pose, None if getter is None else getter(codes))
-        if self._movable:  # where each is (on the grid, carried, hidden) and its state
-            key = (*key, *[codes[slot] for slot in self._movable])
-        signature = self._by_pose.get(key)
-        if signature is None:
-            signature = self._by_pose[key] = self._signature_of(x, y, d, codes)
+        return self.signer()(self.sim.snapshot() if state is None else state)
+
+    def signer(self):
+        """`signature` of a given state, as a plain function with the view's tables bound in:
+        what a cloned prior asks at every new node, without reading an attribute. The caller
+        keeps it (for a run), the view does not, so that no cycle holds the two.
+
+        A view is keyed by the pose, the codes of the fixed objects its window can hold
+        (`_fixed_getter`) and the movable objects' codes: a few operations a state. A key new to
+        the map finds its signature by what is in its window (`_signature_of`)."""
+        width, fixed_in_sight, movable, by_pose = (
+            self._width,
+            self._fixed_in_sight,
+            self._movable,
+            self._by_pose,
+        )
+        fixed_getter, signature_of = self._fixed_getter, self._signature_of
+
+        def signature(state: State) -> bytes:
+            x, y, d, codes = state
+            pose = (y * width + x) * 4 + d
+            getter = fixed_in_sight[pose]
+            if getter is _UNSET:
+                getter = fixed_getter(x, y, d)
+            key: tuple = (pose, None if getter is None else getter(codes))
+            if movable:
+                key = (*key, *[codes[slot] for slot in movable])
+            found = by_pose.get(key)
+            if found is None:
+                found = by_pose[key] = signature_of(x, y, d, codes)
+            return found
+
         return signature
 
     def _fixed_getter(self, x: int, y: int, d: int):

@@ -338,7 +338,9 @@ def test_a_policy_recalls_exactly_what_it_knew(policy):
         for action in (2, 1, 2, 2, 0, 2):
             later.step(action)
             policy.cache[later.view_signature()] = policy.of_signature(later.view_signature())
-        assert len(policy.network.first._table) > tiles  # new kinds of tile were met
+        # the table grew by the kinds of tile new to the process (none when a test before this
+        # one met that map: the table holds every kind the process knows)
+        assert len(policy.network.first._table) == len(view.atlas(8).tiles) >= tiles
         policy.recall(known)
         view.recall_patterns(patterns)
         assert policy.cache == {s: ("cached", k) for k, s in enumerate(signatures)}

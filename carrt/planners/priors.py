@@ -289,7 +289,7 @@ class ClonedPrior(Prior):
 
     def start(self, problem: Problem) -> None:
         # = sim.view_signature, one call fewer, and given the state: no reading it back
-        self._run = _RunViews(self.policy, problem.sim.fpv.signature)
+        self._run = _RunViews(self.policy, problem.sim.fpv.signer())
         for name, function in self._bind(self._run).items():
             setattr(self, name, function)
 
