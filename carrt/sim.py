@@ -82,6 +82,23 @@ def _state_code(obj: WorldObj) -> int:
     return int(encode_full(obj)[2])
 
 
+def _transition(codes: list[int], objs: tuple[int, ...]) -> tuple:
+    """What restoring `objs` over `codes` does: the slots whose state changes, with their new
+    state codes; the slots that move, with their old and new locations; whether what is carried
+    changes. An object whose code changed has moved, changed state, or both."""
+    states, moved, carrying = [], [], False
+    for i, (a, b) in enumerate(zip(codes, objs, strict=True)):
+        if a == b:
+            continue
+        old, new = a >> STATE_BITS, b >> STATE_BITS
+        if old != new:
+            moved.append((i, old, new))
+            carrying = carrying or old == LOC_CARRIED or new == LOC_CARRIED
+        if (a ^ b) & STATE_MASK:
+            states.append((i, b & STATE_MASK))
+    return tuple(states), tuple(moved), carrying
+
+
 def _set_state_code(obj: WorldObj, code: int) -> None:
     setter = getattr(obj, "set_state_code", None)
     if setter is not None:
@@ -216,6 +233,8 @@ class Simulator:
         )
         self._ends = bool(self._terminal_cells)
         self._fpv = None  # the first-person view, built on first use from this scan
+        # (codes before, codes after) -> what `_restore_objects` does between them
+        self._plans: dict[tuple, tuple] = {}
 
     def _canonicalize(self, groups) -> None:
         for group in {id(g): g for g in groups}.values():
@@ -248,28 +267,33 @@ class Simulator:
             self._restore_objects(objs)
 
     def _restore_objects(self, objs: tuple[int, ...]) -> None:
-        cells, width, env, codes, slots = self._cells, self.width, self.env, self._codes, self._objs
-        changed = [i for i, (a, b) in enumerate(zip(codes, objs, strict=True)) if a != b]
-        # An object whose code changed has moved, changed state, or both: only a move touches
-        # the grid (a door opened stays where it is), and only a move into or out of the hands
-        # changes what is carried. Every object that moves is lifted out first, so that swaps
-        # of places do not clobber each other.
-        moved, carrying = [], False
-        for i in changed:
-            old, new = codes[i] >> STATE_BITS, objs[i] >> STATE_BITS
-            if old != new:
-                moved.append(i)
-                carrying = carrying or old == LOC_CARRIED or new == LOC_CARRIED
-                if old >= LOC_GRID and cells[old - LOC_GRID] is slots[i]:
-                    cells[old - LOC_GRID] = None
-            if (codes[i] ^ objs[i]) & STATE_MASK:
-                _set_state_code(slots[i], objs[i] & STATE_MASK)
-        for i in moved:
-            loc = objs[i] >> STATE_BITS
-            if loc >= LOC_GRID:
-                obj = cells[loc - LOC_GRID] = slots[i]
-                obj.cur_pos = divmod(loc - LOC_GRID, width)[::-1]
-        if carrying:
+        # What changes from these codes to those is the same every time (`_transition`): a
+        # search that goes back and forth between a few contexts looks it up
+        key = (self._objs_t, objs)
+        plan = self._plans.get(key)
+        if plan is None:
+            plan = self._plans[key] = _transition(self._codes, objs)
+        states, moved, carrying = plan
+        cells, slots = self._cells, self._objs
+        # Every object that moves is lifted out first, so that swaps of places do not clobber
+        # each other; only a move touches the grid (a door opened stays where it is).
+        for i, old, _ in moved:
+            if old >= LOC_GRID and cells[old - LOC_GRID] is slots[i]:
+                cells[old - LOC_GRID] = None
+        for i, code in states:
+            obj = slots[i]
+            if type(obj) is Door:  # `_set_state_code`, inline for minigrid's own door
+                obj.is_open, obj.is_locked = code == 0, code == 2
+            else:
+                _set_state_code(obj, code)
+        if moved:
+            width = self.width
+            for i, _, new in moved:
+                if new >= LOC_GRID:
+                    obj = cells[new - LOC_GRID] = slots[i]
+                    obj.cur_pos = divmod(new - LOC_GRID, width)[::-1]
+        if carrying:  # only a move into or out of the hands changes what is carried
+            env = self.env
             env.carrying = None
             for i, code in enumerate(objs):
                 if code >> STATE_BITS == LOC_CARRIED:
