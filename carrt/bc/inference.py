@@ -74,6 +74,10 @@ def _geometry(conv: nn.Conv2d) -> tuple[int, int, int]:
     return k, s, p
 
 
+# np.dot itself, without the check for other array types that np.dot makes in Python first
+_dot = getattr(np.dot, "_implementation", np.dot)
+
+
 class ConvLayer:
     """A convolution from one map's rows to the next's, as one matrix product."""
 
@@ -117,7 +121,7 @@ class ConvLayer:
 
     def __call__(self, rows: np.ndarray) -> np.ndarray:
         patches = rows.take(self.cells, axis=0).reshape(self.patch_shape)
-        np.matmul(patches, self.weight, out=self._rows)
+        _dot(patches, self.weight, self._rows)  # (np.matmul's BLAS call, with less around it)
         return self.out
 
 
@@ -143,10 +147,6 @@ class ResidualLayer:
         out = self.conv2(self.relu(self.conv1(rows)))
         out += rows  # the input's ones restore the ones column
         return self.relu(out)
-
-
-# np.dot itself, without the check for other array types that np.dot makes in Python first
-_dot = getattr(np.dot, "_implementation", np.dot)
 
 
 class LinearLayer:
