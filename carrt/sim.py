@@ -139,6 +139,33 @@ class Simulator:
     (minigrid builds a new grid on reset).
     """
 
+    # Its attributes in slots: `step`, `restore` and `snapshot` read and write them tens of
+    # thousands of times a run, and a slot is reached without a look-up in the instance's dict
+    # (which it keeps, for what a caller adds)
+    __slots__ = (
+        "env",
+        "steps",
+        "width",
+        "height",
+        "mutable_objects",
+        "_crash",
+        "_cells",
+        "_x",
+        "_y",
+        "_d",
+        "_objs",
+        "_slot",
+        "_codes",
+        "_group",
+        "_objs_t",
+        "_done_ends",
+        "_terminal_cells",
+        "_ends",
+        "_fpv",
+        "_plans",
+        "__dict__",
+    )
+
     def __init__(self, env: gym.Env):
         self.env = unwrap_minigrid(env)
         if self.env.agent_pos is None or self.env.agent_dir is None:
