@@ -268,6 +268,10 @@ class Frontier:
         # integer (TWO_53, `exponential_key`).
         heaps: list[list] = [[] for _ in range(N_CLASSES)]
         randoms: list[float] = []  # uniform draws, or given a prior their E = -log u
+        # what `add` calls at every node, bound once (the prior's after its start, which may
+        # bind the run's own: `ClonedPrior.start`)
+        pop, push = randoms.pop, heapq.heappush
+        weigh = prior.action_weights if prior is not None else None
         bugs_found: list[int] = []  # the iteration at which every planted bug was found
         # per cell index, the cell ahead in each direction: ((x, y), index), None outside the
         # grid (the position made once, for the look-ups in `visited`)
@@ -453,7 +457,6 @@ class Frontier:
                     randoms.extend([-log(u if u > 0.0 else U_FLOOR) for u in drawn])
             if not actions:  # nothing to push (and the prior is not asked)
                 return node
-            pop, push = randoms.pop, heapq.heappush
             pair = node << 3
             k = 0  # (loops, not comprehensions or zip: each of those costs a call)
             if prior is None:
@@ -462,7 +465,7 @@ class Frontier:
                     push(heaps[classes[k]], int(pop() * TWO_53) << PAIR_BITS | pair | a)
                     k += 1
                 return node
-            weights = prior.action_weights(node, state, iteration, actions)
+            weights = weigh(node, state, iteration, actions)
             for a in actions:
                 p = weights[k]
                 # `exponential_key`, inline: the smallest E / p is a draw proportional to p
