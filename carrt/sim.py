@@ -82,6 +82,9 @@ def _state_code(obj: WorldObj) -> int:
     return int(encode_full(obj)[2])
 
 
+PLANS_KEPT = 1 << 16  # the most `_transition`s a Simulator keeps
+
+
 def _transition(codes: list[int], objs: tuple[int, ...]) -> tuple:
     """What restoring `objs` over `codes` does: the slots whose state changes, with their new
     state codes; the slots that move, with their old and new locations; whether what is carried
@@ -299,6 +302,8 @@ class Simulator:
         key = (self._objs_t, objs)
         plan = self._plans.get(key)
         if plan is None:
+            if len(self._plans) >= PLANS_KEPT:  # (movable objects make pairs without end)
+                self._plans.clear()
             plan = self._plans[key] = _transition(self._codes, objs)
         states, moved, carrying = plan
         cells, slots = self._cells, self._objs

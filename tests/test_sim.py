@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from minigrid.core.world_object import Ball, Box, Door, Goal, Key, Lava
 from minigrid.minigrid_env import MiniGridEnv
 
+import carrt.sim
 from carrt.envs import PAPER_ENVS, DualHallwayEnv, MultiLockDoor
 from carrt.sim import Simulator
 from carrt.state import (
@@ -178,9 +179,14 @@ def test_snapshot_restore_roundtrip(env_id, actions, seed, shuffle):
         assert full_state(other) == records[i + 1][1]
 
 
-def test_restore_along_the_cascade():
+@pytest.mark.parametrize("kept", [None, 2])
+def test_restore_along_the_cascade(kept, monkeypatch):
     # uniform random actions rarely touch objects in the paper's maps: walk the cascade of
-    # CascadingLockDoor with a heavy-handed explorer and restore every state in random order
+    # CascadingLockDoor with a heavy-handed explorer and restore every state in random order,
+    # twice (the second time by the transitions the first kept), and with room for two
+    # transitions only (the Simulator forgets them as it goes)
+    if kept is not None:
+        monkeypatch.setattr(carrt.sim, "PLANS_KEPT", kept)
     env = env_for("CARRT/CascadingLockDoor-v0")
     for seed in range(3):
         env.reset(seed=seed)
@@ -191,10 +197,12 @@ def test_restore_along_the_cascade():
             records.append((sim.snapshot(), full_state(env)))
         assert len({r[1][4] for r in records}) > 3  # several object configurations visited
         rng = random.Random(seed)
-        for snap, state in rng.sample(records, len(records)):
+        order = rng.sample(records, len(records))
+        for snap, state in order + order:
             sim.restore(snap)
             assert full_state(env) == state
             assert sim.snapshot() == snap
+        assert len(sim._plans) <= (kept or carrt.sim.PLANS_KEPT)
 
 
 # -- equal states <=> equal snapshots -------------------------------------------------------------
