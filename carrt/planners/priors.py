@@ -288,7 +288,8 @@ class ClonedPrior(Prior):
         self._switch = smoothing.switch_at()
 
     def start(self, problem: Problem) -> None:
-        # = sim.view_signature, one call fewer, and given the state: no reading it back
+        # the view's signature given the state (no reading it back from the Simulator), as a
+        # function with the map's tables bound in (`FirstPersonView.signer`)
         self._run = _RunViews(self.policy, problem.sim.fpv.signer())
         for name, function in self._bind(self._run).items():
             setattr(self, name, function)
