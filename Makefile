@@ -6,23 +6,39 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup compiled run test test-slow lint format bench golden figures figure-names clean
+.PHONY: setup lock compiled run test test-slow lint format bench golden figures figure-names clean
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	# torch==2.13.0 is pinned in pyproject.toml: pip takes its CPU wheel from local disk here.
-	$(PY) -m pip install --quiet -e '.[dev]'
-	touch $(STAMP)
+# The environment is installed from the lock (requirements.lock, pip-tools), then carrt itself
+# without resolving anything again, so that every machine runs the same minigrid, gymnasium, ale-py
+# and numpy (the maps, and with them every record, depend on them). One line a step; pip's own
+# output goes to .venv/setup.log, shown only when a step fails.
+SETUP_LOG := $(VENV)/setup.log
+$(STAMP): pyproject.toml requirements.lock
+	@echo "setup: a virtual environment in $(VENV) ($(PYTHON))"
+	@$(PYTHON) -m venv $(VENV)
+	@echo "setup: installing the locked dependencies (requirements.lock; log: $(SETUP_LOG))"
+	@$(PY) -m pip install --upgrade pip > $(SETUP_LOG) 2>&1 \
+	  && $(PY) -m pip install -r requirements.lock >> $(SETUP_LOG) 2>&1 \
+	  && $(PY) -m pip install --no-deps -e . >> $(SETUP_LOG) 2>&1 \
+	  || { tail -n 40 $(SETUP_LOG); echo "setup: failed (the whole log: $(SETUP_LOG))"; exit 1; }
+	@touch $(STAMP)
+
+# Update the lock to the newest releases pyproject.toml admits (pip-tools: pip's resolver, which
+# takes torch's CPU wheel where pip finds it; uv's would resolve torch's CUDA build). Then
+# `make test`: the golden records are the test that the update changed no result.
+lock: $(STAMP)
+	$(VENV)/bin/pip-compile --quiet --upgrade --extra dev --strip-extras --allow-unsafe \
+	  --no-emit-index-url --no-emit-find-links -o requirements.lock pyproject.toml
+	rm -f $(STAMP)
 
 # The hot modules compiled by Cython from their unchanged source (carrt/compiled/__init__.py): only those
 # missing or changed are compiled again, so that after the first build this takes a second. Every
 # target that runs code builds first. A module out of date with its source runs as Python (the
 # same records, slower) with a warning, until this builds it again.
 compiled: $(STAMP)
-	$(PY) -m carrt.compiled build
+	@$(PY) -m carrt.compiled build --quiet
 
 run: compiled
 	$(PY) -m carrt.run $(ARGS)

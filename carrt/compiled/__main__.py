@@ -4,8 +4,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shutil
+import sys
+import sysconfig
 import tempfile
 from pathlib import Path
 
@@ -20,6 +23,37 @@ from carrt.compiled import (
     status,
     summary,
 )
+
+
+LOG = OUT / "build.log"  # the compiler's own output of the last build (gitignored with lib/)
+
+
+def c_compiler() -> str | None:
+    """The C compiler the build would call (`CC`, else the interpreter's), if it is installed."""
+    command = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc").split()
+    return shutil.which(command[0]) if command else None
+
+
+@contextlib.contextmanager
+def output_to(log: Path):
+    """Send this process's stdout and stderr, the compiler's subprocesses' included, to `log`:
+    the compiler warns at length about code Cython generates, which says nothing to a user."""
+    log.parent.mkdir(parents=True, exist_ok=True)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    with open(log, "w") as sink:
+        os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            os.close(saved[0])
+            os.close(saved[1])
 
 
 def build(jobs: int = 2, force: bool = False) -> list[str]:
@@ -88,9 +122,31 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("command", choices=["build", "status"])
     parser.add_argument("--force", action="store_true", help="build: compile every module again")
     parser.add_argument("--jobs", type=int, default=2, help="build: compile in parallel")
+    parser.add_argument(
+        "--quiet",
+        action="store_true",
+        help="build: the compiler's output into compiled/lib/build.log, shown if the build fails",
+    )
     args = parser.parse_args(argv)
     if args.command == "build":
-        built = build(args.jobs, args.force)
+        todo = args.force or any(not artifact(name).exists() for name in MODULES)
+        if not args.quiet or not todo:  # (nothing to compile: nothing to hide)
+            built = build(args.jobs, args.force)
+        elif c_compiler() is None:
+            print(
+                "compiled: no C compiler found, so the hot modules run as Python (the same "
+                "results, slower); install one (apt-get install gcc) and run make compiled"
+            )
+            return
+        else:
+            print(f"compiled: compiling the hot modules (log: {LOG})", flush=True)
+            try:
+                with output_to(LOG):
+                    built = build(args.jobs, args.force)
+            except BaseException:
+                sys.stderr.write(LOG.read_text()[-6000:])
+                print(f"compiled: the build failed (the whole log: {LOG})", file=sys.stderr)
+                raise
         print(
             f"compiled {len(built)} of {len(MODULES)} modules into {OUT}"
             + (f": {', '.join(built)}" if built else " (the others were up to date)")
