@@ -4,9 +4,11 @@ The launchers (`hydra_plugins.carrt_sweeps`, selected with `hydra/launcher=local
 this module a `carrt.jobs.Plan`: every job composed, the complete ones already set aside. What
 runs here is only what is left:
 
-- `run_local`: worker processes that each take batches of jobs (the jobs on one map together)
-  and keep their imports, the cloned policy and its cache of views warm from one job to the
-  next. One worker runs the jobs in this process.
+- `run_local`: joblib's worker processes (loky's reusable executor, the pool `joblib.Parallel`
+  runs on) that each take batches of jobs (the jobs on one map together) and keep their
+  imports, the cloned policy and its cache of views warm from one job to the next, and from one
+  sweep to the next in the same process (`make figures` runs every figure in one). One worker
+  runs the jobs in this process.
 - `run_submitit`: batches of `runs_per_task` jobs, one batch per task of a submitit job array
   (Slurm, or local processes to try it), each task running its batch in one process.
 
@@ -16,16 +18,16 @@ terminal, one line per job otherwise (piped, under CI).
 
 from __future__ import annotations
 
+import importlib
 import math
-import multiprocessing
 import os
 import signal
 import sys
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures.process import BrokenProcessPool  # loky's breaks subclass it
 
 from carrt import jobs
 from carrt.checks import integer
@@ -35,6 +37,9 @@ from carrt.sweep import launched, note_failure
 PRELOAD = ("carrt.envs", "carrt.planners", "carrt.reach", "carrt.sim", "carrt.records", "yaml")
 # a worker's batch: small enough to keep the workers' loads even and the progress live
 MAX_BATCH = 8
+# how long a worker idles before it exits: long enough to outlast the planning between two
+# sweeps of one process (`make figures`), so that the next sweep finds the workers warm
+IDLE_TIMEOUT_S = 300
 
 
 def workers_for(n_jobs: int) -> int:
@@ -116,16 +121,9 @@ def _worker_init() -> None:
     # Ctrl-C reaches the whole process group: a worker stops at once (a killed job leaves no
     # record, so the next sweep runs it again) and the sweep's own process reports it
     signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _context():
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-        # the server imports what a run needs once, and each worker starts as a fork of it
-        # (not carrt.run itself: a worker runs the sweep's main module as its own __mp_main__)
-        context.set_forkserver_preload(list(PRELOAD))
-        return context
-    return multiprocessing.get_context("spawn")
+    # what every run needs, imported while the sweep's process still plans and dispatches
+    for name in PRELOAD:
+        importlib.import_module(name)
 
 
 def run_local(plan: Plan, n_jobs: int, interactive: bool | None = None) -> Progress:
@@ -211,31 +209,26 @@ def _incomplete(batch: Sequence[Job], report: Callable[[Outcome], None]) -> list
 
 
 class _Pool:
-    """A pool of worker processes that none outlives: on an interruption (Ctrl-C, SIGTERM) or a
-    broken pool its workers are stopped (a job they were running leaves no record, so the next
-    sweep runs it again)."""
+    """joblib's reusable pool of `workers` processes (loky's executor), which none outlives on
+    an interruption (Ctrl-C, SIGTERM) or a break: its workers are then killed (a job they were
+    running leaves no record, so the next sweep runs it again). After a sweep that ends well
+    they stay, idle, for the next sweep of this process."""
 
     def __init__(self, workers: int):
-        self.executor = ProcessPoolExecutor(
-            workers, mp_context=_context(), initializer=_worker_init
+        from joblib.externals.loky import get_reusable_executor
+
+        self.executor = get_reusable_executor(
+            max_workers=workers, timeout=IDLE_TIMEOUT_S, initializer=_worker_init
         )
 
-    def __enter__(self) -> ProcessPoolExecutor:
+    def __enter__(self):
         self.previous = signal.signal(signal.SIGTERM, _terminated)
         return self.executor
 
     def __exit__(self, kind, error, trace) -> None:
         signal.signal(signal.SIGTERM, self.previous)
-        if kind is None:
-            self.executor.shutdown()
-        else:
-            _stop(self.executor)
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        process.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)
+        if kind is not None:
+            self.executor.shutdown(wait=True, kill_workers=True)
 
 
 def check_runs_per_task(runs_per_task) -> int:

@@ -57,3 +57,22 @@ def test_negative_counts_leave_cores_free():
     cores = launch.workers_for(-1)
     assert cores >= 1 and launch.workers_for(3) == 3
     assert launch.workers_for(-2) == max(1, cores - 1)
+
+
+def _pid() -> int:
+    import os
+
+    return os.getpid()
+
+
+def test_the_workers_are_joblibs_and_stay_warm_from_one_pool_to_the_next():
+    # the same loky executor (and so the same worker processes, their imports and caches) is
+    # handed to the next batch of batches, as `make figures` runs one sweep after another
+    from joblib.externals.loky.reusable_executor import _ReusablePoolExecutor
+
+    with launch._Pool(2) as first:
+        pids = {first.submit(_pid).result() for _ in range(8)}
+    with launch._Pool(2) as second:
+        again = {second.submit(_pid).result() for _ in range(8)}
+    assert isinstance(first, _ReusablePoolExecutor) and second is first
+    assert again <= pids and len(pids) <= 2

@@ -90,6 +90,9 @@ def test_every_launcher_gives_the_same_records(tmp_path):
         results[name] = outcome(d)
     reference = results.pop("basic")
     assert len(reference) == 6
+    # carrt's default launcher is on joblib's workers, and the saved Hydra config says so
+    saved = OmegaConf.load(next((tmp_path / "local").glob("*/*/.hydra/hydra.yaml")))
+    assert saved.hydra.launcher._target_ == "hydra_plugins.carrt_sweeps.launcher.JoblibLauncher"
     for name, result in results.items():
         assert result == reference, name
 

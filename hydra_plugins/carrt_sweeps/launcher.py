@@ -3,7 +3,7 @@
 They launch carrt's exploration runs (`python -m carrt.run -m ...`) and only those: a job is
 composed once per group of overrides and derived for the others (`carrt.jobs`), complete jobs
 are skipped before anything is launched, and the rest run in batches in processes that stay
-warm (`carrt.launch`). The other Hydra launchers (`basic`, `joblib`, `submitit_local`,
+warm (`carrt.launch`): joblib's loky workers here, a submitit job array on Slurm. The other Hydra launchers (`basic`, `joblib`, `submitit_local`,
 `submitit_slurm`) still work, one compose and one Hydra job setup per job, with the same
 records.
 
@@ -68,8 +68,9 @@ class CarrtLauncher(Launcher):
         raise NotImplementedError
 
 
-class LocalLauncher(CarrtLauncher):
-    """Worker processes on this machine: `hydra.launcher.n_jobs` of them (-1: one per core)."""
+class JoblibLauncher(CarrtLauncher):
+    """joblib's worker processes on this machine (loky's reusable pool):
+    `hydra.launcher.n_jobs` of them (-1: one per core)."""
 
     def check(self) -> None:
         from carrt import launch
