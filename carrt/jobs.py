@@ -43,7 +43,7 @@ from hydra.core.override_parser.types import Override, OverrideType
 from omegaconf import DictConfig, ListConfig, OmegaConf, open_dict, read_write
 from omegaconf.errors import MissingMandatoryValue, OmegaConfBaseException
 
-from carrt import records
+from carrt import provenance, records
 from carrt.run import config_hash, root_message, run, summary_line
 from carrt.sweep import clear_failure, record_failure
 
@@ -86,6 +86,8 @@ class Plan:
     complete: list[Path] = field(default_factory=list)
     refused: list[Outcome] = field(default_factory=list)
     groups: int = 0
+    # the complete runs kept whose records name other code than this process's (or none)
+    other_code: list[Path] = field(default_factory=list)
 
 
 # -- composing ------------------------------------------------------------------------------------
@@ -356,6 +358,7 @@ def plan(
     """The batch's jobs, sorted into complete, refused and to run (dispatched together by map)."""
     batch, groups = jobs(loader, master, job_overrides, initial_job_idx)
     result = Plan(sweep_dir=Path(str(master.hydra.sweep.dir)), total=len(batch), groups=groups)
+    code = provenance.code_trees()
     taken: dict[Path, Job] = {}
     for job in batch:
         first = taken.setdefault(job.run_dir, job)
@@ -370,11 +373,13 @@ def plan(
                 )
             )
             continue
-        state = completed(job)
+        state, record = _completed(job)
         if state is None:
             result.to_run.append(job)
         elif state is True:
             result.complete.append(job.run_dir)
+            if not provenance.same_code(record.get("code"), code):
+                result.other_code.append(job.run_dir)
         else:
             result.refused.append(Outcome(job.num, "failed", f"REFUSED {state}"))
     return result
@@ -383,20 +388,25 @@ def plan(
 def completed(job: Job) -> bool | str | None:
     """True when the job's run dir holds its complete record, None when it holds none, and the
     reason when it holds another config's."""
+    return _completed(job)[0]
+
+
+def _completed(job: Job) -> tuple[bool | str | None, dict]:
+    """`completed`, and the record it read (empty when none)."""
     path = job.run_dir / records.RUN_JSON
     if not path.exists():
-        return None
+        return None, {}
     try:
         record = records.read_record(job.run_dir)
     except records.RecordError as e:
-        return f"{e}; it is left as it is"
+        return f"{e}; it is left as it is", {}
     if record["config_hash"] == job.digest:
-        return True
+        return True, record
     return (
         f"{job.run_dir} already holds a complete run of another config (config_hash "
         f"{record['config_hash']}, this one {job.digest}); it is left as it is: choose another "
         "hydra.sweep.dir"
-    )
+    ), record
 
 
 def batches(todo: Iterable[Job], size: int) -> list[list[Job]]:

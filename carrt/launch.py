@@ -64,9 +64,15 @@ class Progress:
         if interactive is None:
             interactive = sys.stderr.isatty() and not os.environ.get("CI")
         self.bar = None
+        other = (
+            f"; {len(plan.other_code)} of them made by other code than this (their run.json's "
+            "`code`): kept, delete their run dirs to run them again"
+            if plan.other_code
+            else ""
+        )
         self._say(
             f"sweep {plan.sweep_dir}: {plan.total} jobs, {len(plan.complete)} complete "
-            f"already (not run again), {len(plan.to_run)} to run on {workers}",
+            f"already (not run again{other}), {len(plan.to_run)} to run on {workers}",
             sys.stdout,
         )
         for outcome in plan.refused:

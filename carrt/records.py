@@ -64,12 +64,14 @@ def make_record(
     config_hash: str,
     regions: dict[str, dict[str, Any]] | None = None,
     bugs: list[dict[str, Any]] | None = None,
+    code: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The record of one run: what made it (its resolved config and its hash), what it found
     (`result`'s OUTCOME_KEYS and extras, and per region of the map its total, how many of it
     were found and when it saturated), what it cost, and its planted bugs (`bugs`: one entry
     per bug, `carrt.bugs.Monitor.report`: name, kind, where, `found_at`, `actions`; empty
-    without bugs)."""
+    without bugs), and the code that made it (`code`: `carrt.provenance.code_trees`, the git
+    trees of the code and configs as the work tree held them)."""
     return {
         "schema": SCHEMA,
         "env_id": env_id,
@@ -86,6 +88,7 @@ def make_record(
         "wall_s": round(wall_s, 4),
         "peak_rss_mb": round(peak_rss_mb, 1),
         "versions": versions,
+        "code": code or {"trees": None, "why": "not recorded"},
         "config_hash": config_hash,
         "config": config,
         "extras": result.extras,

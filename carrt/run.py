@@ -34,7 +34,7 @@ from hydra.errors import InstantiationException
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from carrt import bugs, compiled, records, schema
+from carrt import bugs, compiled, provenance, records, schema
 from carrt.checks import integer
 from carrt.cli import hydra_argv
 from carrt.coverage import draw_run
@@ -284,6 +284,7 @@ def run(
         config_hash=digest,
         regions=region_outcomes(problem, result.discoveries),
         bugs=problem.monitor.report() if problem.monitor is not None else [],
+        code=provenance.code_trees(),
     )
     run_dir.mkdir(parents=True, exist_ok=True)
     records.write_discoveries(run_dir / records.DISCOVERIES, result.discoveries)

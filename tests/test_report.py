@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +11,7 @@ from pathlib import Path
 import pytest
 from hydra import compose, initialize_config_dir
 
+from carrt import records
 from carrt import report as report_cli
 from carrt.analysis import report
 from carrt.bc.checkpoint import shipped_manifest
@@ -61,8 +64,15 @@ def test_the_header_names_the_code_the_policies_and_the_machine(experiment, tmp_
     tree = subprocess.run(
         ["git", "rev-parse", "HEAD:carrt"], cwd=ROOT, capture_output=True, text=True
     ).stdout.strip()
-    if tree:  # a git checkout
+    dirty = subprocess.run(
+        ["git", "status", "--porcelain", "--", "carrt"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    if tree and not dirty:  # a clean git checkout (CI's)
         assert f"`carrt` {tree[:12]}" in code and "`conf`" in code
+    elif tree:  # the work tree's trees, not HEAD's
+        assert f"`carrt` {tree[:12]}" not in code and "uncommitted changes" in code
+    # every record of the experiment was made by this code: no line lists other code
+    assert not any("other code" in line for line in lines)
     (name, entry), *_ = [
         (n, e) for n, e in shipped_manifest().items() if e["demo"] == "dual_hallway"
     ]
@@ -99,6 +109,22 @@ class _NoCpuinfo(type(Path())):
         if str(self) == "/proc/cpuinfo":
             raise OSError("no /proc here")
         return super().read_text(*args, **kwargs)
+
+
+def test_the_header_lists_the_records_made_by_other_code(experiment, tmp_path):
+    runs, agg = experiment
+    copied = tmp_path / "runs"
+    shutil.copytree(runs, copied)
+    older = copied / "ca_rrt" / "seed=1" / records.RUN_JSON
+    record = json.loads(older.read_text())
+    record["code"] = {"trees": {"carrt": "0" * 40}, "dirty": []}
+    older.write_text(json.dumps(record))
+    assert report_cli.main([str(agg), "--out", str(tmp_path), "--runs", str(copied)]) == 0
+    lines = header((tmp_path / "REPORT.md").read_text())
+    listed = [line for line in lines if "other code" in line]
+    assert listed == ["- records made by other code than this report's (1):"]
+    entry = lines[lines.index(listed[0]) + 1]
+    assert entry.startswith("  - 1 by `carrt` 000000000000") and "ca_rrt/seed=1" in entry
 
 
 def test_without_the_run_records_the_header_says_so(experiment, tmp_path):

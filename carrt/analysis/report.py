@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 import platform
 import shutil
-import subprocess
 from pathlib import Path
 
 import pandas as pd
@@ -39,11 +38,8 @@ from carrt.analysis.tables import (
     SUMMARY_CSV,
     read_csv,
 )
+from carrt.provenance import code_trees, describe, same_code
 
-ROOT = Path(__file__).resolve().parents[2]
-# what makes the runs: the package, its configs, the experiments and the command that sweeps
-# them, the pinned dependencies (not experiments/REPORT.md or its figures: they are the output)
-CODE = ("carrt", "conf", "experiments/figure", "experiments/bug_map", "Makefile", "pyproject.toml")
 MACHINE = "*(this machine)*"
 REPORT = "REPORT.md"
 SENSITIVITY_FIGURE = "sensitivity.png"
@@ -56,28 +52,28 @@ def _comparison(comparisons: pd.DataFrame, env: str, metric: str) -> pd.Series |
     return reproduction.comparison(comparisons, env, metric, METHOD)
 
 
-def _git(*args: str) -> str | None:
-    try:
-        done = subprocess.run(
-            ["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=30, check=True
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip()
-
-
 def code_identity() -> str:
-    """The git object of each of CODE at HEAD, and whether the work tree differs from it."""
-    trees = [(path, _git("rev-parse", f"HEAD:{path}")) for path in CODE]
-    if any(tree is None for _, tree in trees):
-        return "not a git checkout: the code is not identified"
-    dirty = _git("status", "--porcelain", "--", *CODE)
-    text = ", ".join(f"`{path}` {tree[:12]}" for path, tree in trees)
-    if dirty:
-        text += " **with uncommitted changes** to " + ", ".join(
-            sorted({line[2:].strip() for line in dirty.splitlines()})
-        )
-    return text
+    """The git tree of each of CODE as the work tree holds it, and what differs from HEAD."""
+    return describe(code_trees())
+
+
+def other_code(runs_dir: Path) -> list[str]:
+    """The records under `runs_dir` made by other code than this report's, one line per code
+    (how many records, one of their dirs), so that a report over a resumed sweep says which of
+    its numbers older code made."""
+    here = code_trees()
+    found: dict[str, list[Path]] = {}
+    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
+    for run_dir in run_dirs:
+        code = records.read_record(run_dir).get("code")
+        if not same_code(code, here):
+            found.setdefault(describe(code), []).append(run_dir)
+    if not found:
+        return []
+    lines = [f"- records made by other code than this report's ({sum(map(len, found.values()))}):"]
+    for text, dirs in sorted(found.items()):
+        lines.append(f"  - {len(dirs)} by {text}, e.g. `{dirs[0]}`")
+    return lines
 
 
 def checkpoints(runs_dir: Path) -> list[str]:
@@ -151,7 +147,9 @@ def provenance(runs_dir: Path) -> list[str]:
         f"Lines marked {MACHINE} differ from one machine to another; no other line of this "
         'report should (README, "What reproduces where").',
         "",
-        f"- code: {code_identity()} (`git rev-parse HEAD:<path>`)",
+        f"- code: {code_identity()} (the work tree's git trees: `git rev-parse HEAD:<path>` "
+        "once committed)",
+        *other_code(runs_dir),
         "- cloned policies, as the CA-RRT run records name them:",
         *checkpoints(runs_dir),
         *machine(),
