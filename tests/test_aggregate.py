@@ -276,9 +276,9 @@ def test_each_cloned_explorer_is_compared_with_its_explorer_pair_by_pair(tmp_pat
     assert tables.read_csv(tmp_path / "agg" / tables.EXPLORERS_CSV).shape[0] == 2
     built = report.build(tmp_path / "agg", tmp_path / "none", tmp_path / "out", "cmd")
     reduction = f"{1 - 402.5 / 625:.0%}"
-    assert f"| dual_hallway | ca_frontier vs frontier | 402 vs 625 | {reduction} [" in built
-    # medians 6003.5 and 7997.5, as the report rounds them
-    assert "| dual_hallway | ca_go_explore vs go_explore | 6,004 vs 7,998 |" in built
+    assert f"| dual_hallway | ca_frontier vs frontier | 402.5 vs 625 | {reduction} [" in built
+    # medians 6003.5 and 7997.5, as summary.md and the report write them alike
+    assert "| dual_hallway | ca_go_explore vs go_explore | 6,003.5 vs 7,997.5 |" in built
     # half of a side unsaturated: its median averages the censoring value in, a bound
     for seed in range(3):
         make_run(tmp_path, "sideways", "frontier", seed, saturating(600 + seed), 9000)
@@ -292,7 +292,7 @@ def test_each_cloned_explorer_is_compared_with_its_explorer_pair_by_pair(tmp_pat
     summary.write(tables.aggregate([tmp_path]), tmp_path / "agg")
     built = report.build(tmp_path / "agg", tmp_path / "none", tmp_path / "out", "cmd")
     # frontier: 600, 601, 602 and three never (9001): median (602 + 9001) / 2, a bound
-    assert "| sideways | ca_frontier vs frontier | 428 vs >=4,802 |" in built
+    assert "| sideways | ca_frontier vs frontier | 428 vs >=4,801.5 |" in built
 
 
 def test_cascading_lock_door_first_locked_door_milestone(tmp_path):
@@ -368,7 +368,7 @@ def test_writes_the_files_atomically_without_touching_the_runs(tmp_path, capsys)
     assert {p: p.read_bytes() for p in before} == before
     assert not [p for p in sweep.rglob("*.tmp")]
     md = (sweep / tables.SUMMARY_MD).read_text()
-    for text in ("5th pct", "95th pct", "median", "3 (3)", ">1000", "75%", "ca_rrt** (3 runs)"):
+    for text in ("5th pct", "95th pct", "median", "3 (3)", ">1,000", "75%", "ca_rrt** (3 runs)"):
         assert text in md, text
     assert "P(ca_rrt saturates first) = 1.00" in md
     summary = pd.read_csv(sweep / tables.SUMMARY_CSV)

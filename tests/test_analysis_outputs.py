@@ -120,3 +120,20 @@ if __name__ == "__main__":
         for key, text in outputs(Path(top)).items():
             (EXPECTED / key).write_text(text)
             print(f"wrote {EXPECTED / key}")
+
+
+def test_summary_and_report_write_the_same_figure_the_same_way():
+    import re
+
+    summary = (EXPECTED / "summary.md").read_text()
+    report = (EXPECTED / "REPORT.md").read_text()
+    # CascadingLockDoor's first locked door: weighted RRT's median is not reached within the
+    # budget, so CA-RRT's reduction is a lower bound, and both documents say so alike
+    milestone = next(line for line in summary.splitlines() if line.startswith("| ca_rrt | 4 | 4/4"))
+    assert milestone.split(" | ")[3:] == ["708.5", "375.9", "783.5", ">=25% |"]
+    rows = [line for line in report.splitlines() if "| first locked door (median) |" in line]
+    assert len(rows) == 2 and all("| 708.5 | >budget | >=25% [11%, 68%] |" in r for r in rows)
+    # a bound always reads >= or <=, and a count always has its thousands grouped
+    for text in (summary, report):
+        assert not re.search(r"(?<![<>=])[<>]-?\d+%", text)
+        assert not re.search(r"(?<![\d,.])\d{4,}(?![\d%])", text)

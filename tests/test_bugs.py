@@ -394,7 +394,7 @@ def test_time_to_detect_and_detection_curves(tmp_path):
     assert {p.name for p in paths} == {analysis.SUMMARY, analysis.BY_ENV, "bugs.png", "bugs.pdf"}
     lines = analysis.section(out, tmp_path / "figures", tmp_path / "report")
     text = "\n".join(lines)
-    assert "## Finding bugs" in text and "| rrt | crash | 5 | 80% | 200 | 20 | >1000 | 5 |" in text
+    assert "## Finding bugs" in text and "| rrt | crash | 5 | 80% | 200 | 20 | >1,000 | 5 |" in text
     assert (tmp_path / "report" / "figures" / "bugs.png").exists()
     assert analysis.section(tmp_path / "nothing", tmp_path, tmp_path) == []  # no sweep, no section
 

@@ -190,7 +190,7 @@ def write(dirs: Sequence[Path], out: Path, figures_dir: Path | None = None) -> l
 
 
 def _iters(value: float, budget: int) -> str:
-    return md.iterations(value, budget, md.grouped)
+    return md.iterations(value, budget, md.count)
 
 
 def section(agg_dir: Path, figures_dir: Path, out: Path) -> list[str]:
@@ -209,7 +209,7 @@ def section(agg_dir: Path, figures_dir: Path, out: Path) -> list[str]:
         "",
         f"Planted bugs (`carrt.bugs`; conf/bug/): one of each kind per run, placed per instance "
         f"from the seed, on {md.plural(len(maps), 'map')} ({', '.join(maps)}); "
-        f"{md.grouped(int(summary.runs.sum()))} bugs in all. Time to detect: the iteration "
+        f"{md.count(int(summary.runs.sum()))} bugs in all. Time to detect: the iteration "
         "that first found the bug (seeding counts 0); a bug not found within the budget counts "
         "as beyond it. Every found bug's repro replays with minigrid's own step "
         "(`python -m carrt.replay RUN_DIR`).",
@@ -226,7 +226,7 @@ def section(agg_dir: Path, figures_dir: Path, out: Path) -> list[str]:
             _iters(r.detect_p50, r.budget),
             _iters(r.detect_p05, r.budget),
             _iters(r.detect_p95, r.budget),
-            "n/a" if np.isnan(r.repro_steps_p50) else md.grouped(r.repro_steps_p50),
+            "n/a" if np.isnan(r.repro_steps_p50) else md.count(r.repro_steps_p50),
         ]
         for r in summary.itertuples()
     ]

@@ -21,13 +21,10 @@ def _missing(value: float | None) -> bool:
 
 
 def count(value: float) -> str:
-    """A whole number as it is, anything else to one decimal: `12667`, `90.5`."""
-    return f"{value:.0f}" if float(value).is_integer() else f"{value:.1f}"
-
-
-def grouped(value: float) -> str:
-    """Rounded to a whole number, thousands grouped: `12,667`."""
-    return f"{value:,.0f}"
+    """A count, or a median of counts: thousands grouped, and the half that a median of an even
+    number of runs can have kept (`12,667`, `10,332.5`). summary.md and REPORT.md write every
+    count through it, so the same figure reads the same in both."""
+    return f"{value:,.0f}" if float(value).is_integer() else f"{value:,.1f}"
 
 
 def percent(value: float | None) -> str:
@@ -40,11 +37,36 @@ def probability(value: float) -> str:
     return f"{value:.2f}"
 
 
+# the side a median's bound is on, by which median rests on runs that did not get there within
+# the budget (carrt.analysis.tables' comparisons: `median_censored`): the baseline's median is
+# then at least the budget, so the reduction is at least what it reads; the planner's, at most
+BOUNDS = {"none": "", "baseline": ">=", "planner": "<="}
+
+
+def reduction(value: float | None, censored: str = "none") -> str:
+    """A reduction of iterations against the baseline, `46%`, or its bound (`>=25%`, `<=-10%`)
+    when one median rests on runs that did not get there; none when neither median did."""
+    if censored == "both":
+        return "n/a (neither median reached)"
+    if _missing(value):
+        return "n/a"
+    return BOUNDS[censored] + percent(value)
+
+
+def censored_mean(value: float | None, censored_runs: int) -> str:
+    """The mean with unsaturated runs counted at the budget: a lower bound (`>=`) if any was."""
+    if _missing(value):
+        return ""
+    return (">=" if censored_runs > 0 else "") + count(value)
+
+
 def iterations(value: float | None, budget: Any, fmt: Callable[[float], str] = count) -> str:
     """An iteration count; +inf (not reached within the budget) reads `>budget`, none reads ``."""
     if _missing(value):
         return ""
-    return f">{budget}" if math.isinf(value) else fmt(value)
+    if not math.isinf(value):
+        return fmt(value)
+    return f">{budget}" if isinstance(budget, str) else f">{count(budget)}"
 
 
 def ratio(value: float | None) -> str:

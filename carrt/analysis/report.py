@@ -157,8 +157,21 @@ def provenance(runs_dir: Path) -> list[str]:
     ]
 
 
-def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.Series) -> str:
+def _discussion(env: str, paper: dict, comp: pd.Series, method: pd.Series, base: pd.Series) -> str:
+    ours = comp.reduction
     direction = "fewer" if ours >= 0 else "more"
+    censored = comp.get("median_censored", "none")
+    if censored == "both":
+        goal = "saturate" if paper["metric"] == "saturation" else "reach the first locked door"
+        return (
+            f"- **{env}**: neither {LABELS[METHOD]}'s median nor {LABELS[BASELINE]}'s reaches the "
+            f"goal ({goal}) within the budget; the paper's reduction: "
+            f"{md.percent(paper['reduction'])}."
+        )
+    # a bound where a median rests on runs that did not get there, on the side of |ours|
+    bound = md.BOUNDS[censored]
+    if ours < 0 and bound:
+        bound = "<=" if bound == ">=" else ">="
     if abs(ours - paper["reduction"]) <= 0.1:
         verdict = "about the paper's"
     elif ours > paper["reduction"]:
@@ -168,12 +181,12 @@ def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.
     goal = "saturate" if paper["metric"] == "saturation" else "reach the first locked door"
     m, b = LABELS[METHOD], LABELS[BASELINE]
     return (
-        f"- **{env}**: {m} needs {md.percent(abs(ours))} {direction} iterations than {b} to "
+        f"- **{env}**: {m} needs {bound}{md.percent(abs(ours))} {direction} iterations than {b} to "
         f"{goal} (median of {int(method.runs)} runs each), {verdict} "
         f"{md.percent(paper['reduction'])}. Saturated within the budget: {m} "
         f"{md.percent(method.saturated_share)}, {b} {md.percent(base.saturated_share)}. "
-        f"{m}'s rollouts reach {md.grouped(method.seeded_p50)} of "
-        f"{md.grouped(method.reachable_total)} positions (median)."
+        f"{m}'s rollouts reach {md.count(method.seeded_p50)} of "
+        f"{md.count(method.reachable_total)} positions (median)."
         + (f" The paper: {paper['note']}." if paper["note"] else "")
     )
 
@@ -298,10 +311,7 @@ def build(
         column = "sat_p50" if metric == "saturation" else "milestone_p50"
         comp = _comparison(comparisons, env, metric)
         if comp is not None:
-            reduction = (
-                f"{md.percent(comp.reduction)} [{md.percent(comp.reduction_ci_low)}, "
-                f"{md.percent(comp.reduction_ci_high)}]"
-            )
+            reduction = reproduction.reduction_text(comp)
             prob = md.probability(comp.prob_first)
         else:
             reduction, prob = "n/a", "n/a"
@@ -322,7 +332,7 @@ def build(
         )
         ours = comp.reduction if comp is not None else float("nan")
         if not math.isnan(ours):
-            discussion.append(_discussion(env, paper, ours, method, base))
+            discussion.append(_discussion(env, paper, comp, method, base))
     lines += md.table(header, rows)
     header = ["env", "planner", "runs", "saturated", "saturation: median", "5th", "95th"]
     header += ["positions at budget (median)", "seeded (median)", "env steps (median)"]
@@ -337,9 +347,9 @@ def build(
             _iters(r.sat_p50),
             _iters(r.sat_p05),
             _iters(r.sat_p95),
-            f"{md.grouped(r.found_at_budget_p50)} / {md.grouped(r.reachable_total)}",
-            md.grouped(r.seeded_p50),
-            md.grouped(r.env_steps_p50),
+            f"{md.count(r.found_at_budget_p50)} / {md.count(r.reachable_total)}",
+            md.count(r.seeded_p50),
+            md.count(r.env_steps_p50),
             md.ratio(r.get("sat_x_oracle")),
         ]
         for _, r in summary.sort_values(["env", "env_id", "planner"]).iterrows()

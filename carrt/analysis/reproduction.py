@@ -64,7 +64,7 @@ COLUMNS = {"saturation": "sat_p50", "first locked door": "milestone_p50"}
 
 
 def iters(value: float | None) -> str:
-    return md.iterations(value, "budget", md.grouped)
+    return md.iterations(value, "budget", md.count)
 
 
 def row(summary: pd.DataFrame, env: str, planner: str) -> pd.Series | None:
@@ -85,16 +85,12 @@ def comparison(comparisons: pd.DataFrame, env: str, metric: str, planner: str) -
 def reduction_text(comp: pd.Series | None) -> str:
     """The reduction and its CI; a bound (`>=`, `<=`) when one median rests on runs that did
     not get there within the budget, none when neither median was reached."""
-    if comp is None or _nan(comp.reduction):
+    if comp is None:
         return "n/a"
-    censored = comp.get("median_censored", "none")
-    if censored == "both":
-        return "n/a (neither median reached)"
-    bound = {"baseline": ">=", "planner": "<="}.get(censored, "")
-    return (
-        f"{bound}{md.percent(comp.reduction)} [{md.percent(comp.reduction_ci_low)}, "
-        f"{md.percent(comp.reduction_ci_high)}]"
-    )
+    text = md.reduction(comp.reduction, comp.get("median_censored", "none"))
+    if text.startswith("n/a"):
+        return text
+    return f"{text} [{md.percent(comp.reduction_ci_low)}, {md.percent(comp.reduction_ci_high)}]"
 
 
 def _nan(value) -> bool:
@@ -103,9 +99,7 @@ def _nan(value) -> bool:
 
 def mean_text(r: pd.Series) -> str:
     """The censored mean: unsaturated runs at the budget, so a lower bound when any was."""
-    if "sat_mean" not in r or _nan(r.sat_mean):
-        return ""
-    return (">=" if r.sat_mean_censored > 0 else "") + md.grouped(r.sat_mean)
+    return md.censored_mean(r.get("sat_mean"), r.get("sat_mean_censored", 0))
 
 
 # ---------------------------------------------------------------------------- paper protocol
@@ -232,7 +226,7 @@ def _bound_of(env: str, metric: str):
         comp = comparison(comparisons, env, metric, label(planner, variant))
         if comp is None:
             return ""
-        return {"baseline": ">=", "planner": "<="}.get(comp.get("median_censored"), "")
+        return md.BOUNDS.get(comp.get("median_censored"), "")
 
     return bound
 
@@ -477,7 +471,7 @@ def _show(claim: Claim, value: float | None) -> str:
         return iters(value)
     if claim.kind in ("share", "reduction"):
         return md.percent(value)
-    return md.grouped(value)
+    return md.count(value)
 
 
 def _tolerance(claim: Claim) -> str:
@@ -588,7 +582,7 @@ def ablation_tables(summary: pd.DataFrame, comparisons: pd.DataFrame) -> list[st
                     mean_text(r) if metric == "saturation" else "",
                     reduction_text(comp),
                     "" if comp is None else comp.baseline,
-                    md.grouped(r.seeded_p50),
+                    md.count(r.seeded_p50),
                 ]
             )
         if len(rows) <= 2:  # the ablation experiments did not run here
@@ -633,6 +627,7 @@ def sensitivity_frame(summary: pd.DataFrame, comparisons: pd.DataFrame) -> pd.Da
                     "reduction": float(comp.reduction),
                     "reduction_ci_low": float(comp.reduction_ci_low),
                     "reduction_ci_high": float(comp.reduction_ci_high),
+                    "median_censored": comp.get("median_censored", "none"),
                     "runs": int(method.runs),
                 }
             )
@@ -651,7 +646,7 @@ def sensitivity_table(frame: pd.DataFrame, figure: str | None) -> list[str]:
             f"`{r.weights}`",
             iters(r.baseline_p50),
             iters(r.method_p50),
-            f"{md.percent(r.reduction)} [{md.percent(r.reduction_ci_low)}, "
+            f"{md.reduction(r.reduction, r.median_censored)} [{md.percent(r.reduction_ci_low)}, "
             f"{md.percent(r.reduction_ci_high)}]",
             r.runs,
         ]

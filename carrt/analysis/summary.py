@@ -7,7 +7,6 @@ for reading the tables are the footer, `templates/summary_footer.md`.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pandas as pd
@@ -27,35 +26,24 @@ from carrt.analysis.tables import (
     SUMMARY_CSV,
     SUMMARY_MD,
     Aggregate,
-    baseline_of,
 )
 
 
-def _reduction_text(row: pd.Series, g: pd.DataFrame, prefix: str) -> str:
-    """The row's reduction against the baseline of its variant (`tables.baseline_of`), or the
-    bound on it where only one of the two medians is reached within its budget."""
-    base_name = baseline_of(row["variant"], list(g["planner"]))
-    base = g[g["planner"] == base_name]
-    if row["planner"] == base_name or base.empty:
+def _reduction_text(row: pd.Series, comps: pd.DataFrame, metric: str) -> str:
+    """The row's reduction against the baseline of its variant on `metric`, as REPORT.md gives
+    it: the comparison's (comparisons.csv), a bound where one median rests on runs that did not
+    get there within the budget."""
+    c = comps if comps.empty else comps[(comps.metric == metric) & (comps.planner == row.planner)]
+    if c.empty:
         return ""
-    base = base.iloc[0]
-    value = row[f"{prefix}_reduction_vs_{BASELINE}"]
-    if math.isfinite(value):
-        return md.percent(value)
-    mine, theirs = row[f"{prefix}_p50"], base[f"{prefix}_p50"]
-    # one median not reached within its budget: the reduction is only bounded
-    if math.isfinite(mine) and theirs > 0:
-        return f">{md.percent(1 - mine / base['budget'])}"
-    if math.isfinite(theirs) and theirs > 0:
-        return f"<{md.percent(1 - row['budget'] / theirs)}"
-    return ""
+    return md.reduction(c.iloc[0]["reduction"], c.iloc[0]["median_censored"])
 
 
 def _mean(row: pd.Series) -> str:
     """The censored mean, `>=` when it rests on unsaturated runs counted at the budget."""
-    if "sat_mean" not in row or pd.isna(row["sat_mean"]):
+    if "sat_mean" not in row:
         return ""
-    return (">=" if row["sat_mean_censored"] > 0 else "") + f"{row['sat_mean']:.0f}"
+    return md.censored_mean(row["sat_mean"], row["sat_mean_censored"])
 
 
 def _regions(summary: pd.DataFrame) -> list[str]:
@@ -89,14 +77,13 @@ def comparison_line(c: pd.Series) -> str:
     censored = c["median_censored"]
     if censored == "both":
         return who + "neither median is reached within the budget; " + prob
-    # a median resting on runs that did not get there makes the difference a bound
-    diff_op, red_op = {"none": ("", ""), "baseline": ("<=", ">="), "planner": (">=", "<=")}[
-        censored
-    ]
+    # a median resting on runs that did not get there makes the difference a bound: the
+    # opposite side of the reduction's
+    diff_op = {"none": "", "baseline": "<=", "planner": ">="}[censored]
     note = "" if censored == "none" else f" ({c[censored]}'s median is not reached: a bound)"
     return who + (
         f"median difference {diff_op}{c['p50_diff']:+.0f} [{c['diff_ci_low']:+.0f}, "
-        f"{c['diff_ci_high']:+.0f}]{note}, {red_op}{md.percent(c['reduction'])} fewer "
+        f"{c['diff_ci_high']:+.0f}]{note}, {md.reduction(c['reduction'], censored)} fewer "
         f"iterations [{md.percent(c['reduction_ci_low'])}, {md.percent(c['reduction_ci_high'])}]; "
         + prob
     )
@@ -110,8 +97,11 @@ def document(agg: Aggregate, command: str) -> str:
     lines.append("")
     vs = f"fewer iterations than {BASELINE} (medians)"
     for (env, env_id), g in s.groupby(["env", "env_id"], sort=False):
+        comps = agg.comparisons
+        if not comps.empty:
+            comps = comps[(comps["env"] == env) & (comps["env_id"] == env_id)]
         budgets = sorted({*g["budget_min"], *g["budget"]})
-        lines += [f"## {env} (`{env_id}`), budget {'/'.join(map(str, budgets))}", ""]
+        lines += [f"## {env} (`{env_id}`), budget {'/'.join(map(md.count, budgets))}", ""]
         header = ["planner", "runs (instances)", "saturated", "saturation iteration: median"]
         header += ["5th pct", "95th pct", "mean (censored)", vs]
         header += ["positions found at budget (median)", "reachable"]
@@ -131,7 +121,7 @@ def document(agg: Aggregate, command: str) -> str:
                     md.iterations(row["sat_p05"], row["budget"]),
                     md.iterations(row["sat_p95"], row["budget"]),
                     _mean(row),
-                    _reduction_text(row, g, "sat"),
+                    _reduction_text(row, comps, "saturation"),
                     md.count(row["found_at_budget_p50"]),
                     reach,
                     md.ratio(row["sat_x_oracle"]),
@@ -153,7 +143,7 @@ def document(agg: Aggregate, command: str) -> str:
                     md.iterations(row["milestone_p50"], row["budget"]),
                     md.iterations(row["milestone_p05"], row["budget"]),
                     md.iterations(row["milestone_p95"], row["budget"]),
-                    _reduction_text(row, g, "milestone"),
+                    _reduction_text(row, comps, mark[1]),
                 ]
                 for _, row in g.iterrows()
             ]
@@ -172,14 +162,12 @@ def document(agg: Aggregate, command: str) -> str:
                     md.iterations(row[f"{prefix}_p50"], row["budget"]),
                     md.iterations(row[f"{prefix}_p05"], row["budget"]),
                     md.iterations(row[f"{prefix}_p95"], row["budget"]),
-                    _reduction_text(row, g, prefix),
+                    _reduction_text(row, comps, prefix),
                 ]
                 for _, row in g.iterrows()
                 if not pd.isna(row[f"{prefix}_saturated"])
             ]
             lines += md.table(header, rows)
-        comps = agg.comparisons
-        comps = comps[(comps["env"] == env) & (comps["env_id"] == env_id)]
         for metric, c in comps.groupby("metric", sort=False):
             what = "saturation" if metric == "saturation" else f"the {metric}"
             lines += [f"Against {BASELINE}, iterations to {what} (95% bootstrap CIs):", ""]
