@@ -24,7 +24,6 @@ from carrt.compiled import (
     summary,
 )
 
-
 LOG = OUT / "build.log"  # the compiler's own output of the last build (gitignored with lib/)
 
 
