@@ -3,9 +3,9 @@
 They launch carrt's exploration runs (`python -m carrt.run -m ...`) and only those: a job is
 composed once per group of overrides and derived for the others (`carrt.jobs`), complete jobs
 are skipped before anything is launched, and the rest run in batches in processes that stay
-warm (`carrt.launch`): joblib's loky workers here, a submitit job array on Slurm. The other Hydra launchers (`basic`, `joblib`, `submitit_local`,
-`submitit_slurm`) still work, one compose and one Hydra job setup per job, with the same
-records.
+warm (`carrt.launch`): joblib's loky workers here, a submitit job array on Slurm. The other
+Hydra launchers (`basic`, `joblib`, `submitit_local`, `submitit_slurm`) still work, one compose
+and one Hydra job setup per job, with the same records.
 
 This module is imported whenever Hydra scans its plugins: it imports carrt only when it
 launches.
