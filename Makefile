@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup lock compiled run test test-slow lint format bench golden figures figure-names clean
+.PHONY: setup lock compiled run test test-slow lint format bench golden paper figures figure-names clean
 
 setup: $(STAMP)
 
@@ -70,7 +70,8 @@ golden: compiled
 SCALE ?= full
 # the paper's figures (under carrt's protocol), then the paper protocol, the ablations, the
 # weights' sensitivity and the policies' training seeds (experiments/figure/<name>.yaml each)
-FIGURES := dual_hallway sideways distractors distractors_obstacles cascading_lock_door \
+PAPER_FIGURES := dual_hallway sideways distractors distractors_obstacles cascading_lock_door
+FIGURES := $(PAPER_FIGURES) \
   paper_protocol paper_protocol_hs ablation ablation_smoothed_rollouts ablation_duplicates \
   sensitivity policies go_explore_published
 # the stock minigrid envs (experiments/figure/stock.yaml), at a budget of their own
@@ -88,6 +89,21 @@ EXPERIMENTS := outputs/experiments/$(SCALE)
 BUG_FIGURES := bugs bugs_hs_rrt
 BUGS := outputs/bugs/$(SCALE)
 FIGURES_OUT := $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SCALE))
+
+# The paper's five figures and their table alone (experiments/figure/<figure>.yaml, carrt's
+# protocol): the same runs as `make figures` makes for them, in the same dirs (either reuses the
+# other's), aggregated apart into $(EXPERIMENTS)/paper, its figures into $(FIGURES_OUT)/paper and
+# its report ($(EXPERIMENTS)/paper/REPORT.md: the paper's numbers beside ours, the claims, the
+# figures). `make figures` runs these and the rest, and writes experiments/REPORT.md.
+PAPER := $(EXPERIMENTS)/paper
+paper: compiled
+	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
+	$(PY) -m carrt.paper_sweeps $(PAPER_FIGURES) "seed=$(SEEDS_$(SCALE))" \
+	  budget=$(BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
+	$(PY) -m carrt.aggregate $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES)) --out $(PAPER)
+	$(PY) -m carrt.figures $(PAPER) --from-aggregate --out $(FIGURES_OUT)/paper
+	$(PY) -m carrt.report $(PAPER) --out $(PAPER) --figures $(FIGURES_OUT)/paper \
+	  --runs $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES))
 
 figures: compiled
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }

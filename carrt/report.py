@@ -24,7 +24,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--figures", type=Path, default=None, help="where the PNGs are")
     parser.add_argument("--out", type=Path, default=Path("experiments"))
     parser.add_argument(
-        "--runs", type=Path, default=None, help="the run dirs aggregated (default: agg_dir)"
+        "--runs",
+        type=Path,
+        nargs="+",
+        default=None,
+        help="the dirs of the runs aggregated (default: agg_dir)",
     )
     args = parser.parse_args(argv)
     if not (args.agg_dir / SUMMARY_CSV).exists():

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import platform
 import shutil
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -57,14 +58,24 @@ def code_identity() -> str:
     return describe(code_trees())
 
 
-def other_code(runs_dir: Path) -> list[str]:
+def _run_dirs(runs_dir: Path | Sequence[Path]) -> list[Path]:
+    dirs = [Path(runs_dir)] if isinstance(runs_dir, str | Path) else [Path(d) for d in runs_dir]
+    dirs = [d for d in dirs if d.is_dir()]
+    return find_run_dirs(dirs)[0] if dirs else []
+
+
+def _where(runs_dir: Path | Sequence[Path]) -> str:
+    dirs = [runs_dir] if isinstance(runs_dir, str | Path) else list(runs_dir)
+    return ", ".join(f"`{d}`" for d in dirs)
+
+
+def other_code(runs_dir: Path | Sequence[Path]) -> list[str]:
     """The records under `runs_dir` made by other code than this report's, one line per code
     (how many records, one of their dirs), so that a report over a resumed sweep says which of
     its numbers older code made."""
     here = code_trees()
     found: dict[str, list[Path]] = {}
-    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
-    for run_dir in run_dirs:
+    for run_dir in _run_dirs(runs_dir):
         code = records.read_record(run_dir).get("code")
         if not same_code(code, here):
             found.setdefault(describe(code), []).append(run_dir)
@@ -76,12 +87,12 @@ def other_code(runs_dir: Path) -> list[str]:
     return lines
 
 
-def checkpoints(runs_dir: Path) -> list[str]:
+def checkpoints(runs_dir: Path | Sequence[Path]) -> list[str]:
     """One line per cloned policy the CA-RRT runs under `runs_dir` used, from their records."""
     used: dict[tuple, int] = {}
-    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
+    run_dirs = _run_dirs(runs_dir)
     if not run_dirs:
-        return [f"  - not known: no run records under `{runs_dir}` (give them with --runs)"]
+        return [f"  - not known: no run records under {_where(runs_dir)} (give them with --runs)"]
     for run_dir in run_dirs:
         record = records.read_record(run_dir)
         config, extras = record.get("config") or {}, record.get("extras") or {}
@@ -140,7 +151,7 @@ def machine() -> list[str]:
     ]
 
 
-def provenance(runs_dir: Path) -> list[str]:
+def provenance(runs_dir: Path | Sequence[Path]) -> list[str]:
     return [
         "## What it was made from",
         "",
@@ -276,7 +287,11 @@ def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
 
 
 def build(
-    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+    agg_dir: Path,
+    figures_dir: Path,
+    out: Path,
+    command: str,
+    runs_dir: Path | Sequence[Path] | None = None,
 ) -> str:
     """REPORT.md's text; copies the figures it shows into `out`/figures."""
     every = read_csv(agg_dir / SUMMARY_CSV)
@@ -385,7 +400,11 @@ def build(
 
 
 def write(
-    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+    agg_dir: Path,
+    figures_dir: Path,
+    out: Path,
+    command: str,
+    runs_dir: Path | Sequence[Path] | None = None,
 ) -> Path:
     """Write `out`/REPORT.md (atomically) and copy its figures; returns its path."""
     text = build(agg_dir, figures_dir, out, command, runs_dir)
