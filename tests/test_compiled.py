@@ -147,3 +147,39 @@ def test_a_compiled_file_is_used_only_while_it_matches_its_source(tmp_path, monk
     assert len(list((tmp_path / "lib").iterdir())) == 1  # the older file removed
     sys.modules.pop("carrt_fake.mod", None)
     sys.modules.pop("carrt_fake", None)
+
+
+def test_a_quiet_build_says_one_line_without_a_compiler_and_builds_nothing(
+    tmp_path, monkeypatch, capsys
+):
+    from carrt.compiled import __main__ as build_cli
+
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.setattr(build_cli, "artifact", lambda name: tmp_path / f"{name}.so")
+    monkeypatch.setattr(build_cli, "build", lambda *a: pytest.fail("a build was attempted"))
+    build_cli.main(["build", "--quiet"])
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 1 and "no C compiler" in lines[0] and "run as Python" in lines[0]
+
+
+def test_a_quiet_build_keeps_the_compilers_output_in_its_log_and_shows_it_on_failure(
+    tmp_path, monkeypatch, capfd
+):
+    from carrt.compiled import __main__ as build_cli
+
+    def noisy(*args):
+        os.system("echo 'warning: array subscript is above array bounds' >&2")  # as gcc writes
+        raise SystemExit("the build failed")
+
+    monkeypatch.setattr(build_cli, "LOG", tmp_path / "build.log")
+    monkeypatch.setattr(build_cli, "artifact", lambda name: tmp_path / f"{name}.so")
+    monkeypatch.setattr(build_cli, "c_compiler", lambda: "/usr/bin/cc")
+    monkeypatch.setattr(build_cli, "build", noisy)
+    with pytest.raises(SystemExit):
+        build_cli.main(["build", "--quiet"])
+    out, err = capfd.readouterr()
+    assert out.splitlines() == [
+        f"compiled: compiling the hot modules (log: {tmp_path / 'build.log'})"
+    ]
+    assert "array bounds" in (tmp_path / "build.log").read_text()
+    assert "array bounds" in err and "the build failed (the whole log:" in err
