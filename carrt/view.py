@@ -30,7 +30,8 @@ from __future__ import annotations
 
 import math
 import operator
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from minigrid.core.grid import Grid
@@ -39,8 +40,35 @@ from minigrid.core.world_object import Wall, WorldObj
 from carrt.objects import BoundedGrid, decode_full, draw_tile, encode_full
 from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, State
 
-if TYPE_CHECKING:  # the Simulator builds its view: an import at run time would be a cycle
-    from carrt.sim import Simulator
+
+@runtime_checkable
+class MapSource(Protocol):
+    """What a view reads of the map it shows: the view's side of the contract, so that the view
+    depends on no simulator. `carrt.sim.Simulator` is one (it builds its view from itself); the
+    names mean what its read-only views of the same names mean."""
+
+    env: Any  # the MiniGridEnv: its `agent_view_size` and `see_through_walls`
+    width: int
+    height: int
+
+    @property
+    def cells(self) -> Sequence[WorldObj | None]:
+        """The grid's cells, row by row (index y * width + x)."""
+        ...
+
+    @property
+    def objects(self) -> Sequence[WorldObj]:
+        """The mutable objects, by slot."""
+        ...
+
+    def slot(self, obj: WorldObj) -> int | None:
+        """An object's slot in the state's codes; None for a static object."""
+        ...
+
+    def snapshot(self) -> State:
+        """The current state."""
+        ...
+
 
 EMPTY = 1  # minigrid's OBJECT_TO_IDX["empty"]: a cell without an object encodes as (1, 0, 0)
 KIND_DTYPE = np.int16  # a signature holds one tile kind per cell, in this type
@@ -137,7 +165,7 @@ def visible_rows(see: list[int], size: int) -> list[int]:
 
 
 class FirstPersonView:
-    """Signatures and images of the Simulator's current view.
+    """Signatures and images of the current view of a `MapSource` (a Simulator's).
 
     Built from a Simulator right after its scan of the env (the static part of the map is read
     then); `Simulator.first_person_view` and `Simulator.view_signature` build one on first use.
@@ -145,7 +173,7 @@ class FirstPersonView:
     (from the far end, j = 0, to the agent's row, size - 1) and column i.
     """
 
-    def __init__(self, sim: Simulator):
+    def __init__(self, sim: MapSource):
         env = sim.env
         self.sim = sim
         self.size = size = int(env.agent_view_size)
