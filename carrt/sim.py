@@ -175,9 +175,6 @@ class Simulator:
             raise ValueError("reset the env before building a Simulator on it")
         # every call of `step`, so that a run's honest cost (seeding included) is on record
         self.steps = 0
-        # A crash bug's trigger, (x, y, direction) where a pickup that picks nothing up raises
-        # (`carrt.bugs`); None on every env without one.
-        self._crash = getattr(self.env, "crash_at", None)
         self._scan()
 
     @classmethod
@@ -224,6 +221,9 @@ class Simulator:
         self._x, self._y = int(env.agent_pos[0]), int(env.agent_pos[1])
         self._d = int(env.agent_dir)
         env.agent_pos = (self._x, self._y)
+        # A crash bug's trigger, (x, y, direction) where a pickup that picks nothing up raises
+        # (`carrt.bugs`; a bugged env's reset plants it again); None on every env without one.
+        self._crash = getattr(env, "crash_at", None)
 
         objs: list[WorldObj] = []
         locs: list[int] = []

@@ -18,7 +18,15 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from carrt.bugs.kinds import HEADINGS, KINDS, PLACE, Bug, BugPlacementError, bugged_class
+from carrt.bugs.kinds import (
+    HEADINGS,
+    KINDS,
+    PLACE,
+    Bug,
+    BuggedResetError,
+    BugPlacementError,
+    bugged_class,
+)
 from carrt.bugs.monitor import Monitor
 from carrt.objects import BoundedGrid
 from carrt.reach import reachable_positions
@@ -44,8 +52,18 @@ def kinds_of(config: Mapping[str, Any]) -> list[str]:
     return kinds
 
 
-def plant(env: gym.Env, kinds: Sequence[str], seed: int, env_name: str = "") -> list[Bug]:
+def plant(
+    env: gym.Env,
+    kinds: Sequence[str],
+    seed: int,
+    env_name: str = "",
+    instance: int | None = None,
+) -> list[Bug]:
     """Plant one bug of each kind on the env (reset on its instance), placed from `seed`.
+
+    `instance`: the instance the env was reset on (`env.reset(seed=instance)`). The bugged
+    env's `reset()` then rebuilds that instance with the same bugs (`bugged_class`); without
+    it, the bugged env refuses every reset, as it cannot tell which map it stands on.
 
     Raises BugPlacementError, naming the map and the kind, when a kind has no place on it.
     """
@@ -53,14 +71,20 @@ def plant(env: gym.Env, kinds: Sequence[str], seed: int, env_name: str = "") -> 
     if not kinds:
         return []
     where = env_name or f"{base.spec.id if base.spec else type(base).__name__}"
-    rng = placement_rng(seed)
-    reachable = reachable_positions(base)  # the plain map's
-    bugs = [PLACE[kind](base, rng, reachable, where) for kind in kinds]
-    if any(b.kind == "wall_gap" for b in bugs) and not isinstance(base.grid, BoundedGrid):
-        # the agent in the outer wall faces the outside: it reads as wall, as on carrt's maps
-        base.grid.__class__ = BoundedGrid
+    kinds, seed = list(kinds), int(seed)
+
+    def place(env: Any) -> list[Bug]:
+        rng = placement_rng(seed)
+        reachable = reachable_positions(env)  # the plain map's
+        bugs = [PLACE[kind](env, rng, reachable, where) for kind in kinds]
+        if any(b.kind == "wall_gap" for b in bugs) and not isinstance(env.grid, BoundedGrid):
+            # the agent in the outer wall faces the outside: it reads as wall, as on carrt's maps
+            env.grid.__class__ = BoundedGrid
+        return bugs
+
+    bugs = place(base)
     plain = getattr(type(base), "plain_class", type(base))
-    base.__class__ = bugged_class(plain, bugs)
+    base.__class__ = bugged_class(plain, bugs, None if instance is None else int(instance), place)
     base.bugs = tuple(bugs)
     return bugs
 
@@ -69,7 +93,11 @@ def make_env(config: Mapping[str, Any], render_mode: str | None = None) -> gym.E
     """The env of a resolved run config (a record's `config`), reset on its instance, with the
     config's bugs planted as the run planted them (`env.unwrapped.bugs`).
 
-    A reset of the returned env rebuilds the plain map: make a new one instead."""
+    Its bugs survive a reset: `reset()` and `reset(seed=<the config's instance>)` rebuild the
+    instance with the same bugs, the same objects on the same cells (an agent that resets every
+    episode plays the bugged map every episode); a reset onto another instance raises
+    `BuggedResetError` (why: `carrt.bugs.kinds.bugged_class`): make that instance's env from
+    its own config."""
     env_cfg = config["env"]
     kwargs = dict(env_cfg.get("kwargs") or {})
     if render_mode is not None:
@@ -77,7 +105,8 @@ def make_env(config: Mapping[str, Any], render_mode: str | None = None) -> gym.E
     env = gym.make(env_cfg["id"], **kwargs)
     instance = int(config["instance"])
     env.reset(seed=instance)
-    plant(env, kinds_of(config), int(config["seed"]), f"{env_cfg['id']} instance {instance}")
+    where = f"{env_cfg['id']} instance {instance}"
+    plant(env, kinds_of(config), int(config["seed"]), where, instance=instance)
     return env
 
 
@@ -87,6 +116,7 @@ __all__ = [
     "KINDS",
     "Bug",
     "BugPlacementError",
+    "BuggedResetError",
     "Monitor",
     "kinds_of",
     "make_env",

@@ -28,6 +28,7 @@ instance, so 100 instances give 100 placements.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -365,10 +366,31 @@ PLACE = {
 }
 
 
-def bugged_class(plain: type, bugs: list[Bug]) -> type:
+class BuggedResetError(ValueError):
+    """A reset of a bugged env onto another instance than the one its bugs were planted on."""
+
+
+def bugged_class(
+    plain: type,
+    bugs: list[Bug],
+    instance: int | None = None,
+    replant: Callable[[Any], list[Bug]] | None = None,
+) -> type:
     """The class of a bugged env: `plain` whose own `step` raises the crash bug's GameCrash as
     the Simulator does, named after the bugs' placements, so that `carrt.reach`'s cache (keyed
-    by the env's class name and grid) tells a bugged instance from the plain one."""
+    by the env's class name and grid) tells a bugged instance from the plain one.
+
+    Its `reset` rebuilds the instance the bugs were planted on, bugs and all: `replant` places
+    them again on the fresh map (from `_gen_grid`, so that the first observation and a human
+    render show them), and must place the same bugs. `reset()` and `reset(seed=instance)` do
+    that; a reset onto any other instance is refused (`BuggedResetError`): a bug's placement is
+    drawn from a run's seed on the run's instance (both in its record, and apart: HS-RRT runs
+    many seeds on one instance), so another instance has no placement of these bugs to take,
+    and `bugs`, the class name and a Monitor bound to them would silently stop meaning the map.
+    Without an `instance` (planted on an env whose instance nobody named) every reset is
+    refused."""
+    tags = [b.tag for b in bugs]
+    name = f"{plain.__name__}[{';'.join(tags)}]"
 
     def step(self, action):
         crash = self.crash_at
@@ -380,8 +402,51 @@ def bugged_class(plain: type, bugs: list[Bug]) -> type:
                     raise GameCrash(f"the game crashed: pickup at {crash}")
         return plain.step(self, action)
 
-    name = f"{plain.__name__}[{';'.join(b.tag for b in bugs)}]"
-    attrs = {"step": step, "crash_at": None, "bugs": (), "plain_class": plain}
+    def reset(self, *, seed=None, options=None):
+        if instance is None or replant is None:
+            raise BuggedResetError(
+                f"{name} cannot be reset: its bugs were planted without naming the instance it "
+                "was reset on; plant with carrt.bugs.plant(env, kinds, seed, instance=...) or "
+                "build it with carrt.bugs.make_env(config)"
+            )
+        if seed is not None and int(seed) != instance:
+            raise BuggedResetError(
+                f"reset(seed={seed}) of a bugged env refused: its bugs ({', '.join(tags)}) are "
+                f"planted on instance {instance}; reset() or reset(seed={instance}) rebuilds "
+                f"that instance with them; for instance {seed}'s, build another env: "
+                f"carrt.bugs.make_env(config) with instance={seed} (and its seed)"
+            )
+        return plain.reset(self, seed=instance, options=options)
+
+    def _gen_grid(self, width, height):
+        plain._gen_grid(self, width, height)
+        # What the first planting saw: the fresh map, empty hands, no crash yet, and the plain
+        # class. `carrt.reach` keys its cache by the class name and the grid's encoding, in
+        # which a bug's objects look like the plain ones (a gap like a wall, a trap like floor):
+        # under the bugged name, this plain map would find the bugged map's positions.
+        bugged = type(self)
+        self.carrying = None
+        self.crash_at = None
+        self.__class__ = plain
+        try:
+            again = replant(self)
+        finally:
+            self.__class__ = bugged
+        if [b.tag for b in again] != tags:
+            raise RuntimeError(
+                f"{name}: the reset placed {[b.tag for b in again]}, not its bugs: their "
+                "placement must depend on the instance and the seed alone"
+            )
+
+    attrs = {
+        "step": step,
+        "reset": reset,
+        "_gen_grid": _gen_grid,
+        "crash_at": None,
+        "bugs": (),
+        "bug_instance": instance,
+        "plain_class": plain,
+    }
     return type(name, (plain,), {"__module__": plain.__module__, **attrs})
 
 
@@ -391,6 +456,7 @@ __all__ = [
     "PLACE",
     "Bug",
     "BugPlacementError",
+    "BuggedResetError",
     "GapWall",
     "Guard",
     "KeySkipDoor",
