@@ -28,7 +28,7 @@ from carrt.planners import (
 )
 from carrt.planners.base import Discoveries
 from carrt.planners.go_explore import CellAbstraction
-from carrt.planners.priors import StateClonedPrior
+from carrt.planners.priors import PolicyPrior, StateClonedPrior
 from carrt.planners.trace import GameCrash
 from carrt.planners.tree import Tree
 from carrt.run import build_problem
@@ -180,7 +180,7 @@ def test_determinism_by_seed():
     assert a.discoveries != c.discoveries
 
 
-class Route(Prior):
+class Route(PolicyPrior):
     """Rolls out a fixed route (as `draw_cloned`), then turns left."""
 
     def __init__(self, route: list[int]):

@@ -5,7 +5,14 @@ from carrt.planners.ca_rrt import ca_rrt, ca_rrt_prior_only, ca_rrt_seed_only
 from carrt.planners.frontier import Frontier, RolloutNodes, ca_frontier
 from carrt.planners.go_explore import GoExplore, ca_go_explore
 from carrt.planners.oracle import Oracle
-from carrt.planners.priors import ClonedPrior, FixedPrior, LaplaceSmoothing, NoSmoothing, Prior
+from carrt.planners.priors import (
+    ClonedPrior,
+    FixedPrior,
+    LaplaceSmoothing,
+    NoSmoothing,
+    PolicyPrior,
+    Prior,
+)
 from carrt.planners.rrt import RRT
 from carrt.planners.samplers import BoxSampler, Sampler
 from carrt.planners.seeders import DemonstrationSeeder, RolloutSeeder, RootSeeder, Seeder
@@ -25,6 +32,7 @@ __all__ = [
     "NoSmoothing",
     "Oracle",
     "Planner",
+    "PolicyPrior",
     "PositionIndex",
     "Prior",
     "Problem",

@@ -166,7 +166,7 @@ class RolloutNodes:
 
     def __init__(self, prior: Prior, rollouts: int, steps: int, draw: str = "cloned"):
         self.prior = prior
-        self.rollouts, self.steps, self.draw = RolloutSeeder.settings(rollouts, steps, draw)
+        self.rollouts, self.steps, self.draw = RolloutSeeder.settings(rollouts, steps, draw, prior)
 
     def seed_nodes(
         self, problem: Problem, rng: np.random.Generator, found: Discoveries, add, node_of, path

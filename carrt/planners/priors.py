@@ -5,6 +5,8 @@ u in [0, 1) into one of minigrid's actions (`carrt.state.ACTION_NAMES`) by inver
 cumulative weights it has for that node: the first action whose cumulative weight exceeds u
 times the total. A prior gives those weights as `cumulative(node, state, iteration)` and gets
 `draw` for free, or overrides `draw` where inverting without building the list is faster.
+A prior with a policy of its own to draw from unsmoothed (`draw_cloned`: CA-RRT's rollouts)
+derives from `PolicyPrior`, which says so.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ class Prior:
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
+        if vars(cls).get("_abstract", False):  # a contract of its own (PolicyPrior), no prior
+            return
         if cls.draw is Prior.draw and cls.cumulative is Prior.cumulative:
             raise TypeError(f"{cls.__name__} must define cumulative() or draw() (or both)")
 
@@ -73,6 +77,29 @@ class Prior:
     def stats(self) -> dict[str, Any]:
         """What the run's record gets from the prior (its extras), after the run."""
         return {}
+
+
+class PolicyPrior(Prior):
+    """A prior that smooths a policy of its own (CA-RRT's cloned policy, pi_BC) and can also
+    draw from that policy unsmoothed: `draw_cloned`, which CA-RRT's rollouts draw from (the
+    paper's Algorithm 1, line 4; `RolloutSeeder` with `rollout_prior=cloned`).
+
+    The capability is declared by the class, not probed on an instance: a seeder that needs it
+    asks `isinstance(prior, PolicyPrior)` before the run. A subclass defines `draw_cloned`; as
+    with `draw`, `start` may bind a per-run function under that name (`ClonedPrior.start`
+    does), which a planner takes after `start`.
+    """
+
+    _abstract = True  # a contract, not a prior: `Prior`'s check and this one skip it
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.draw_cloned is PolicyPrior.draw_cloned and not vars(cls).get("_abstract", False):
+            raise TypeError(f"{cls.__name__} is a PolicyPrior: it must define draw_cloned()")
+
+    def draw_cloned(self, node: int | None, state: State | None, iteration: int, u: float) -> int:
+        """The action u in [0, 1) draws from the policy itself, neither smoothed nor switched."""
+        raise NotImplementedError(f"{type(self).__name__} defines no draw_cloned()")
 
 
 class FixedPrior(Prior):
@@ -263,7 +290,7 @@ def _smoothing_functions(smoothing):
     return bind() if bind is not None else (smoothing.action_weights, smoothing.draw)
 
 
-class ClonedPrior(Prior):
+class ClonedPrior(PolicyPrior):
     """CA-RRT's prior: the cloned policy's probabilities for the view at the node, smoothed,
     with a switch to the hand weights once the smoothing reaches its cutoff.
 

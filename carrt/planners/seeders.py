@@ -10,7 +10,7 @@ import numpy as np
 from carrt.checks import integer
 from carrt.demos.base import Demonstration
 from carrt.planners.base import Discoveries, Problem
-from carrt.planners.priors import Prior
+from carrt.planners.priors import PolicyPrior, Prior
 from carrt.planners.tree import Tree
 from carrt.sim import GameCrash, Simulator
 from carrt.state import position
@@ -99,33 +99,37 @@ class RolloutSeeder(Seeder):
     steps are counted in env_steps, not iterations.
 
     `draw` says what the rollouts draw from: "cloned", pi_BC itself (Algorithm 1, line 4: the
-    paper's), or "smoothed", the prior's smoothed probabilities at iteration 0 (alpha0's Laplace
-    mixture), which adds every action a share of alpha0 / (1 + 7 alpha0) however sure the policy
-    is. The seeder starts its prior itself, so that it also serves an RRT whose loop draws from
-    another prior (the seed-only ablation); starting the loop's own prior again before any draw
-    changes nothing.
+    paper's; its `draw_cloned`, so the prior must be a `PolicyPrior`), or "smoothed", the
+    prior's smoothed probabilities at iteration 0 (alpha0's Laplace mixture), which adds every
+    action a share of alpha0 / (1 + 7 alpha0) however sure the policy is. The seeder starts its
+    prior itself, so that it also serves an RRT whose loop draws from another prior (the
+    seed-only ablation); starting the loop's own prior again before any draw changes nothing.
     """
 
     DRAWS = ("cloned", "smoothed")
 
     def __init__(self, prior: Prior, rollouts: int, steps: int, draw: str = "cloned"):
-        rollouts, steps, draw = self.settings(rollouts, steps, draw)
-        if draw == "cloned" and not hasattr(prior, "draw_cloned"):
-            raise ValueError(
-                f"rollout_prior=cloned needs a prior with a cloned policy (ClonedPrior), "
-                f"not {type(prior).__name__}"
-            )
+        rollouts, steps, draw = self.settings(rollouts, steps, draw, prior)
         self.prior, self.rollouts, self.steps, self.draw = prior, rollouts, steps, draw
 
     @classmethod
-    def settings(cls, rollouts: int, steps: int, draw: str) -> tuple[int, int, str]:
+    def settings(
+        cls, rollouts: int, steps: int, draw: str, prior: Prior | None = None
+    ) -> tuple[int, int, str]:
         """K and N as integers >= 0 and what the rollouts draw from, checked (the config's
-        names in the messages): CA-RRT's rollouts, wherever a planner runs them."""
+        names in the messages): CA-RRT's rollouts, wherever a planner runs them. Cloned draws
+        need a `prior` that declares them (a `PolicyPrior`)."""
         rollouts = integer("rollouts", rollouts, minimum=0)
         steps = integer("rollout_steps", steps, minimum=0)
         if draw not in cls.DRAWS:
             raise ValueError(
                 f"rollout_prior={draw!r} is not valid: choose {' or '.join(cls.DRAWS)}"
+            )
+        if draw == "cloned" and prior is not None and not isinstance(prior, PolicyPrior):
+            raise ValueError(
+                f"rollout_prior=cloned needs a prior with a cloned policy to draw from (a "
+                f"PolicyPrior: ClonedPrior), not {type(prior).__name__}: give the rollouts a "
+                "ClonedPrior, or draw them from the prior's own draw with rollout_prior=smoothed"
             )
         return rollouts, steps, draw
 
