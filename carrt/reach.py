@@ -61,8 +61,17 @@ def instance_key(env: gym.Env) -> tuple:
     )
     carrying = encode_full(base.carrying) if base.carrying is not None else None
     pos = (int(base.agent_pos[0]), int(base.agent_pos[1]))
+    # the classes of the objects that encode alike but behave otherwise (a planted bug's gap
+    # encodes as a wall, its trap as floor: carrt.bugs), so that a bugged and a plain map of the
+    # same instance never share an entry
+    kinds = tuple(
+        (i, type(o).__qualname__)
+        for i, o in enumerate(base.grid.grid)
+        if o is not None and type(o).__module__.startswith("carrt.bugs")
+    )
     return (
         type(base).__name__,
+        kinds,
         # the cells the env ends the episode on (`Simulator.terminal_cells`)
         tuple(sorted(getattr(base, "terminal_positions", ()))),
         encode_grid_full(base.grid).tobytes(),
