@@ -14,10 +14,30 @@ is the shipped demonstrations' instance), so that no evaluation run sees the rec
 
 The overrides are Hydra's; `env` is a group of conf/env. Needs a screen: without one it exits
 with a message saying how to run it.
+
+In a browser, on a machine without a screen (carrt/recorder/):
+
+    python -m carrt.record --web env=dual_hallway demo.name=mine
+    python -m carrt.record --web --port 8765 env=cascading_lock_door instance=1000001
+    python -m carrt.record --resume outputs/demos/journals/mine-20260101-120000.jsonl
+    python -m carrt.record --finish outputs/demos/journals/mine-20260101-120000.jsonl
+
+`--web` serves the recording page on 127.0.0.1 (a free port, or `--port N`) and prints its
+URL, which carries a random token. The page shows the map and the first-person view the cloned
+policy learns from, takes the same keys (the page lists them; Backspace or Ctrl+Z undoes the
+last step), counts the steps and the positions found, and its Finish button saves the Minari
+dataset `<demos_dir>/<demo.name>-<digest>` (demo.name defaults to <env>_<instance>; the digest
+is of the recording's content, as a checkpoint's name is, so no dataset is ever overwritten),
+checks that it replays exactly, and shows the commands that train on it and run CA-RRT with
+it. Every step goes to a journal (`<demos_dir>/journals/*.jsonl`) as it is taken: `--resume
+JOURNAL` continues a recording whose server stopped, `--finish JOURNAL` saves it without a
+browser. `--host ADDRESS` serves on another address than 127.0.0.1, with a warning. Flags may
+stand before, between or after the overrides.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import sys
@@ -75,9 +95,15 @@ class RecordConfig:
     instance: int = DEMO_INSTANCE
     # the dataset dir written on exit; default outputs/demos/<env.name>_<instance>
     out: str | None = None
+    # --web: where its datasets (<demo.name>-<digest>) and journals (journals/) go
+    demos_dir: str = "outputs/demos"
     # minigrid's window
     tile_size: int = 32
     screen_size: int = 640
+    # --web: pixels per cell of the page's map (the page scales it to fit; a key press waits
+    # for it to be drawn and encoded, so it is no larger than a screen shows DualHallway's 50
+    # rows at)
+    map_tile_size: int = 16
 
 
 class Recorder:
@@ -164,8 +190,9 @@ def display_problem() -> str | None:
 def no_display_message(reason: str, argv: list[str]) -> str:
     command = " ".join(["python -m carrt.record", *argv]) or "python -m carrt.record"
     return (
-        f"carrt.record needs a screen to open minigrid's window, but {reason}. Run it on a "
-        f"machine with a display (or over ssh -X), or under a virtual X server: "
+        f"carrt.record needs a screen to open minigrid's window, but {reason}. Record in a "
+        f"browser instead ({command.replace('carrt.record', 'carrt.record --web', 1)}), or run "
+        f"it on a machine with a display (or over ssh -X), or under a virtual X server: "
         f"xvfb-run -a {command}"
     )
 
@@ -193,13 +220,48 @@ def _save_unsaved(demo: Demonstration, out: Path) -> Path:
     return path
 
 
-def main(argv: list[str] | None = None) -> int:
-    from omegaconf import OmegaConf
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    """The flags and the Hydra overrides, flags anywhere among them."""
+    parser = argparse.ArgumentParser(
+        prog="python -m carrt.record", add_help=False, allow_abbrev=False
+    )
+    parser.add_argument("-h", "--help", action="store_true")
+    parser.add_argument("--web", action="store_true", help="record in a browser")
+    parser.add_argument("--resume", metavar="JOURNAL", help="continue a browser recording")
+    parser.add_argument("--finish", metavar="JOURNAL", help="save a journal as its dataset")
+    parser.add_argument("--host", help="the address to serve on (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, help="the port to serve on (default: a free one)")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. env=dual_hallway")
+    ns = parser.parse_intermixed_args(argv)
+    return ns, list(ns.overrides)
 
+
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    if any(a in ("-h", "--help") for a in argv):
+    try:
+        ns, overrides = parse_args(argv)
+    except SystemExit as e:  # argparse has printed its message
+        return EXIT_USAGE if e.code else 0
+    if ns.help:
         print(__doc__)
         return 0
+    if ns.web or ns.resume is not None or ns.finish is not None:
+        from carrt.recorder.cli import main as web_main
+
+        return web_main(ns, overrides)
+    if ns.host is not None or ns.port is not None:
+        message = "carrt.record: --host and --port serve the browser recorder: add --web"
+        print(message, file=sys.stderr)
+        return EXIT_USAGE
+    return keyboard(overrides)
+
+
+def keyboard(argv: list[str]) -> int:
+    """The recording in minigrid's window (pygame)."""
+    from omegaconf import OmegaConf
+
+    from carrt.recorder.games import demo_overrides
+
     try:
         cfg = compose_config(argv)
     except Exception as e:  # Hydra's override and composition errors
@@ -251,8 +313,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print(
         f"{recorder.ending}: {len(demo.actions)} actions saved to {out}. Load it with "
-        f"carrt.demos.load_demo({str(out)!r}), or in a run: demo=dual_hallway "
-        f"demo.name={out} demo.env_id={cfg.env.id} demo.instance={instance}"
+        f"carrt.demos.load_demo({str(out)!r}), or in a run: "
+        f"{demo_overrides(out, cfg.env.id, instance)}"
     )
     return 0
 

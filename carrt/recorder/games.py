@@ -1,0 +1,303 @@
+"""What the recorder needs of a game: its keys, its frames, a step, and how a recording is saved.
+
+The server and the page know nothing of minigrid: they ask a `Game` for its key bindings (the
+page's legend and key map), the frames to show, a step, an undo (replaying the actions from
+the start), what the tester has found so far, and to save the actions as a dataset. A game is
+one class here and one entry of `GAMES`, named by its env config's `game` key (absent: minigrid).
+
+Atari plugs in here: an `AtariGame` whose bindings are the joystick's directions and fire
+(ALE's 18 actions, e.g. arrow keys and their diagonals with and without space), whose one frame
+is the screen, and whose `save` writes its own dataset format, with `GAMES["atari"]` pointing at
+it. Nothing else of the recorder changes. (It is not written yet: `env=atari` is another issue.)
+"""
+
+from __future__ import annotations
+
+import io
+import shlex
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar, Protocol
+
+import numpy as np
+
+from carrt.state import ACTION_NAMES, DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
+
+
+@dataclass(frozen=True)
+class Binding:
+    """One action's keys: `keys` are the browser's KeyboardEvent.key values."""
+
+    keys: tuple[str, ...]
+    action: int
+    label: str  # how the legend shows the keys
+    what: str  # what the action does
+
+
+@dataclass(frozen=True)
+class Saved:
+    """A recording made into a dataset: where it is, what to run next, and what happened."""
+
+    path: Path
+    commands: dict[str, str]
+    note: str
+
+
+class Game(Protocol):
+    kind: ClassVar[str]
+    # the frames the page shows, in order: (id, caption)
+    frames_shown: ClassVar[tuple[tuple[str, str], ...]]
+    # what rebuilds the game (JSON): the journal's header keeps it
+    setup: dict[str, Any]
+
+    def title(self) -> str: ...
+    def bindings(self) -> Sequence[Binding]: ...
+    def action_of(self, key: str) -> int | None: ...
+    def play(self, actions: Sequence[int]) -> None:
+        """Start over and play `actions` (a resume, an undo)."""
+
+    def step(self, action: int) -> None: ...
+    def ended(self) -> str | None:
+        """Why no further step can be taken (the episode terminated), or None."""
+
+    def frames(self) -> dict[str, bytes]:
+        """Each shown frame as PNG bytes."""
+
+    def status(self) -> dict[str, Any]:
+        """`found` and `total` (what the tester has reached against what can be) with their
+        `unit`, and `details`: (label, value) pairs the page lists."""
+
+    def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved: ...
+
+
+def png(image: np.ndarray) -> bytes:
+    from PIL import Image  # matplotlib's own dependency
+
+    buffer = io.BytesIO()
+    # the fastest zlib level: these frames are small and flat, and a key press waits for them
+    Image.fromarray(np.ascontiguousarray(image)).save(buffer, "PNG", compress_level=1)
+    return buffer.getvalue()
+
+
+def demo_overrides(path: str | Path, env_id: str, instance: int) -> str:
+    """The overrides that make a run's demonstration the dataset at `path` (the shipped demo
+    group's keys: conf/demo/*.yaml), for `carrt.train` and `carrt.run`."""
+    return " ".join(
+        shlex.quote(word)
+        for word in (f"demo.name={path}", f"demo.env_id={env_id}", f"demo.instance={instance}")
+    )
+
+
+# -- minigrid ---------------------------------------------------------------------------------
+
+_FACING = ("east", "south", "west", "north")  # minigrid's agent_dir 0..3
+
+
+def highlight_mask(base, vis_mask: np.ndarray) -> np.ndarray:
+    """The map's cells the agent sees: minigrid's `MiniGridEnv.get_full_render`, its mask."""
+    size = base.agent_view_size
+    f_vec, r_vec = base.dir_vec, base.right_vec
+    top_left = base.agent_pos + f_vec * (size - 1) - r_vec * (size // 2)
+    mask = np.zeros((base.width, base.height), dtype=bool)
+    for vis_j in range(size):
+        for vis_i in range(size):
+            if vis_mask[vis_i, vis_j]:
+                i, j = top_left - f_vec * vis_j + r_vec * vis_i
+                if 0 <= i < base.width and 0 <= j < base.height:
+                    mask[i, j] = True
+    return mask
+
+
+class MapPainter:
+    """minigrid's `get_frame(highlight=True)`, pixel for pixel, redrawing only the cells whose
+    tile changed since the last frame: a step changes a few cells of hundreds, and redrawing
+    them all is most of a key press's time on the server.
+
+    A grid class's `render_tile` (minigrid's, or carrt's BoundedGrid's, keyed by the full
+    encoding) returns its cached array for an unchanged tile, so an unchanged cell is the same
+    array object as last time."""
+
+    def __init__(self, tile_size: int):
+        self.tile_size = tile_size
+        self.image: np.ndarray | None = None
+        self.tiles: list = []
+
+    def paint(self, base, vis_mask: np.ndarray) -> np.ndarray:
+        grid, ts = base.grid, self.tile_size
+        width, height = grid.width, grid.height
+        mask = highlight_mask(base, vis_mask)
+        render_tile = type(grid).render_tile
+        agent = (int(base.agent_pos[0]), int(base.agent_pos[1]))
+        fresh = self.image is None or self.image.shape != (height * ts, width * ts, 3)
+        if fresh:
+            self.image = np.zeros((height * ts, width * ts, 3), dtype=np.uint8)
+            self.tiles = [None] * (width * height)
+        image, tiles, cells = self.image, self.tiles, grid.grid
+        for j in range(height):
+            for i in range(width):
+                k = j * width + i
+                here = (i, j) == agent
+                tile = render_tile(
+                    cells[k],
+                    agent_dir=base.agent_dir if here else None,
+                    highlight=bool(mask[i, j]),
+                    tile_size=ts,
+                )
+                if tile is not tiles[k]:
+                    image[j * ts : (j + 1) * ts, i * ts : (i + 1) * ts] = tile
+                    tiles[k] = tile
+        return image
+
+
+class MinigridGame:
+    """Any MiniGridEnv through gymnasium's own `env.step`: what is shown and saved is what
+    minigrid gives. Its keys are minigrid's manual control's (and the pygame recorder's)."""
+
+    kind = "minigrid"
+    frames_shown = (
+        ("map", "the map: the agent (red) and what it sees (lighter)"),
+        ("view", "first person: the 56x56 view the cloned policy learns from"),
+    )
+    BINDINGS = (
+        Binding(("ArrowLeft",), LEFT, "←", "turn left"),
+        Binding(("ArrowRight",), RIGHT, "→", "turn right"),
+        Binding(("ArrowUp",), FORWARD, "↑", "move forward"),
+        Binding((" ",), TOGGLE, "Space", "toggle: open or close the door ahead"),
+        Binding(("Tab", "PageUp"), PICKUP, "Tab / PgUp", "pick up what is ahead"),
+        Binding(("Shift", "PageDown"), DROP, "Shift / PgDn", "drop what is carried"),
+        Binding(("Enter",), DONE, "Enter", "done"),
+    )
+
+    def __init__(self, setup: dict[str, Any]):
+        import gymnasium as gym
+
+        from carrt.reach import reachable_positions
+        from carrt.sim import Simulator
+
+        self.setup = dict(setup)
+        self.env_id = str(setup["env_id"])
+        self.instance = int(setup["instance"])
+        self.env_kwargs = dict(setup.get("env_kwargs") or {})
+        self.tile_size = int(setup.get("tile_size", 16))
+        # the Simulator's checks: one ValueError naming a bad id or kwargs
+        Simulator.make(self.env_id, self.instance, **self.env_kwargs)
+        self.env = gym.make(self.env_id, **self.env_kwargs)
+        self.base = self.env.unwrapped
+        self._key = {key: b.action for b in self.BINDINGS for key in b.keys}
+        self.painter = MapPainter(self.tile_size)
+        self.play([])
+        self.total = len(reachable_positions(self.env))
+        self.play([])
+
+    def title(self) -> str:
+        return f"{self.env_id}, instance {self.instance}"
+
+    def bindings(self) -> Sequence[Binding]:
+        return self.BINDINGS
+
+    def action_of(self, key: str) -> int | None:
+        return self._key.get(key)
+
+    def play(self, actions: Sequence[int]) -> None:
+        self.env.reset(seed=self.instance)
+        self._ended: str | None = None
+        self.found = {self._position()}
+        for action in actions:
+            self.step(action)
+
+    def step(self, action: int) -> None:
+        if self._ended is not None:
+            raise ValueError(f"the episode has ended ({self._ended})")
+        _, _, terminated, truncated, _ = self.env.step(int(action))
+        self.found.add(self._position())
+        if terminated or truncated:
+            self._ended = "it terminated" if terminated else "max_steps reached"
+        self.last = ACTION_NAMES[int(action)]
+
+    def ended(self) -> str | None:
+        return self._ended
+
+    def _position(self) -> tuple[int, int]:
+        return (int(self.base.agent_pos[0]), int(self.base.agent_pos[1]))
+
+    def frames(self) -> dict[str, bytes]:
+        base = self.base
+        view, vis_mask = base.gen_obs_grid()
+        size = base.agent_view_size
+        return {
+            "map": png(self.painter.paint(base, vis_mask)),
+            # minigrid's get_pov_render (its body, sharing the view's grid with the map's mask):
+            # pixel for pixel the Simulator's first_person_view() that carrt.bc.dataset trains
+            # on (tests/test_view.py)
+            "view": png(
+                view.render(
+                    8, agent_pos=(size // 2, size - 1), agent_dir=3, highlight_mask=vis_mask
+                )
+            ),
+        }
+
+    def status(self) -> dict[str, Any]:
+        carried = self.base.carrying
+        x, y = self._position()
+        return {
+            "found": len(self.found),
+            "total": self.total,
+            "unit": "positions",
+            "details": [
+                ["position", f"({x}, {y}), facing {_FACING[int(self.base.agent_dir)]}"],
+                ["carrying", f"{carried.color} {carried.type}" if carried else "nothing"],
+            ],
+        }
+
+    def demonstration(self, actions: Sequence[int], name: str = ""):
+        from carrt.demos import Demonstration
+
+        return Demonstration(
+            env_id=self.env_id,
+            instance=self.instance,
+            actions=tuple(int(a) for a in actions),
+            source="human",
+            env_kwargs=dict(self.env_kwargs),
+            name=name,
+        )
+
+    def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved:
+        """A Minari dataset `<demos_dir>/<label>-<digest>`, named by its content as a cloned
+        policy's checkpoint is (the same digest of env, instance, kwargs and actions), then
+        loaded back, which replays it and compares every stored observation. The same
+        recording saved twice is the same dataset, kept; nothing is ever overwritten."""
+        from carrt.bc.checkpoint import demo_digest
+        from carrt.demos import load_demo, save_demo
+
+        if not actions:
+            raise ValueError("no step was taken: a demonstration needs at least one action")
+        demo = self.demonstration(actions)
+        path = Path(demos_dir) / f"{label}-{demo_digest(demo)[:12]}"
+        if path.exists():
+            note = f"{path} already held this recording: kept, not written again"
+        else:
+            save_demo(self.demonstration(actions, name=path.name), path)
+            note = f"wrote {path}"
+        loaded = load_demo(str(path), env_id=self.env_id, instance=self.instance, verify=True)
+        if loaded.actions != demo.actions:  # a foreign dir under our name: never overwritten
+            raise FileExistsError(
+                f"{path} holds another demonstration ({len(loaded.actions)} actions, not this "
+                f"recording's {len(demo.actions)}): move it away and finish again"
+            )
+        overrides = demo_overrides(path, self.env_id, self.instance)
+        run = " ".join(["python -m carrt.run planner=ca_rrt", *self.setup.get("run_overrides", [])])
+        commands = {
+            "train": f"python -m carrt.train {overrides}",
+            "run": f"{run} {overrides}",
+        }
+        return Saved(path, commands, f"{note}; it replays exactly ({len(actions)} steps)")
+
+
+GAMES: dict[str, type] = {"minigrid": MinigridGame}
+
+
+def make_game(kind: str, setup: dict[str, Any]) -> Game:
+    if kind not in GAMES:
+        raise ValueError(f"game {kind!r} has no recorder: the games are {', '.join(GAMES)}")
+    return GAMES[kind](setup)

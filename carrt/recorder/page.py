@@ -1,0 +1,247 @@
+"""The recorder's page: one HTML document with its style and script inline (no file to ship
+beside the package's code, nothing fetched from elsewhere).
+
+The script knows no game: the legend, the key map and the frames to show come from the start
+message's answer. It sends one message at a time, each with the number of steps it has shown,
+and queues the keys pressed meanwhile. `window.carrtLatencies` holds, per key press, the
+milliseconds from the key's event to the new frames decoded and painted, and
+`window.carrtServerMs` the server's share of each (its Server-Timing header); the browser test
+reads them.
+"""
+
+PAGE = r"""<!doctype html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>carrt recorder</title>
+<style>
+  :root { color-scheme: light; font-family: system-ui, sans-serif; font-size: 15px; }
+  body { margin: 0; padding: 12px 16px; background: #f4f4f2; color: #222; }
+  h1 { font-size: 18px; margin: 0 0 10px; font-weight: 600; }
+  h1 small { font-weight: 400; color: #666; }
+  main { display: flex; gap: 18px; align-items: flex-start; }
+  figure { margin: 0; background: #fff; padding: 8px; border: 1px solid #ddd; border-radius: 6px; }
+  figcaption { font-size: 12px; color: #555; margin-top: 6px; max-width: 280px; }
+  img { image-rendering: pixelated; display: block; }
+  #frame-map { max-height: calc(100vh - 110px); max-width: 42vw; }
+  #frame-view, #frame-screen { width: 280px; height: 280px; }
+  .side { display: flex; flex-direction: column; gap: 12px; min-width: 300px; max-width: 420px; }
+  .panel { background: #fff; border: 1px solid #ddd; border-radius: 6px; padding: 10px 12px; }
+  .big { font-size: 22px; font-weight: 600; }
+  table { border-collapse: collapse; width: 100%; }
+  td { padding: 2px 6px 2px 0; vertical-align: top; }
+  kbd { border: 1px solid #bbb; border-bottom-width: 2px; border-radius: 4px; padding: 0 5px;
+        background: #fafafa; font-family: ui-monospace, monospace; font-size: 13px;
+        white-space: nowrap; }
+  button { font-size: 15px; padding: 6px 14px; margin-right: 8px; border-radius: 5px;
+           border: 1px solid #888; background: #fff; cursor: pointer; }
+  button.finish { background: #1f6f3f; color: #fff; border-color: #1f6f3f; }
+  button.confirm { background: #b8551b; border-color: #b8551b; }
+  button:disabled { opacity: 0.45; cursor: default; }
+  #error { color: #a01818; min-height: 1.2em; white-space: pre-wrap; }
+  #ended { color: #a05a00; }
+  pre { background: #f0f0ec; padding: 6px 8px; white-space: pre-wrap; word-break: break-all;
+        font-size: 12px; margin: 4px 0 8px; }
+  .muted { color: #666; font-size: 12px; word-break: break-all; }
+  #done { display: none; border-color: #1f6f3f; }
+</style>
+</head>
+<body>
+<h1>carrt recorder <small id="title">connecting...</small></h1>
+<main>
+  <div id="frames" style="display:flex; gap:18px; align-items:flex-start"></div>
+  <div class="side">
+    <div class="panel">
+      <div><span class="big" id="steps">0</span> steps</div>
+      <div><span class="big" id="found">0</span> / <span id="total">?</span>
+        <span id="unit">positions</span> found</div>
+      <table id="details"></table>
+      <div id="ended"></div>
+    </div>
+    <div class="panel">
+      <table id="legend"></table>
+    </div>
+    <div class="panel">
+      <button id="undo" disabled>Undo last step</button>
+      <button id="finish" class="finish" disabled>Finish and save</button>
+      <div id="error"></div>
+      <div class="muted">Every step is on disk as it is taken: <span id="journal"></span></div>
+    </div>
+    <div class="panel" id="done">
+      <div><b>Saved.</b> <span id="note"></span></div>
+      <div class="muted" id="path"></div>
+      <div>Train the cloned policy on it:</div><pre id="command-train"></pre>
+      <div>Run CA-RRT with it:</div><pre id="command-run"></pre>
+      <div class="muted">The recorder has stopped; this page can be closed.</div>
+    </div>
+  </div>
+</main>
+<script>
+"use strict";
+const token = new URLSearchParams(location.search).get("token") || "";
+const storeKey = "carrt-recorder-session-" + token;
+const $ = (id) => document.getElementById(id);
+let session = null, steps = 0, finished = false, busy = false;
+const queue = [];
+const keymap = new Map();
+let undoKeys = [];
+window.carrtLatencies = [];
+window.carrtServerMs = [];
+window.carrtSteps = -1;
+
+async function post(name, body) {
+  const response = await fetch(`/api/${name}?token=${encodeURIComponent(token)}`, {
+    method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body),
+  });
+  let data = null;
+  try { data = await response.json(); } catch (e) { data = {error: `HTTP ${response.status}`}; }
+  if (!response.ok) throw new Error(data.error || `HTTP ${response.status}`);
+  const timing = /dur=([0-9.]+)/.exec(response.headers.get("Server-Timing") || "");
+  if (timing && name === "key") window.carrtServerMs.push(parseFloat(timing[1]));
+  return data;
+}
+
+function text(id, value) { $(id).textContent = value; }
+
+function kbd(names) {
+  const escape = (n) => n.replace(/&/g, "&amp;").replace(/</g, "&lt;");
+  return names.map((n) => `<kbd>${escape(n)}</kbd>`).join(" / ");
+}
+
+function setup(state) {
+  text("title", state.title);
+  text("journal", state.journal);
+  const frames = $("frames");
+  frames.innerHTML = "";
+  for (const [id, caption] of state.frames_shown) {
+    const figure = document.createElement("figure");
+    const img = document.createElement("img");
+    img.id = "frame-" + id; img.alt = caption;
+    const cap = document.createElement("figcaption");
+    cap.textContent = caption;
+    figure.append(img, cap);
+    frames.append(figure);
+  }
+  keymap.clear();
+  let rows = "";
+  for (const b of state.bindings) {
+    for (const k of b.keys) keymap.set(k, b);
+    rows += `<tr><td>${kbd([b.label])}</td><td>${b.what}</td></tr>`;
+  }
+  undoKeys = state.page_keys.undo;
+  rows += `<tr><td>${kbd(["Backspace", "Ctrl+Z"])}</td><td>undo the last step</td></tr>`;
+  $("legend").innerHTML = rows;
+}
+
+async function show(state) {
+  const loads = [];
+  for (const [id, src] of Object.entries(state.frames)) {
+    const img = $("frame-" + id);
+    if (!img) continue;
+    img.src = src;
+    loads.push(img.decode().catch(() => {}));
+  }
+  steps = state.steps;
+  text("steps", steps);
+  text("found", state.status.found);
+  text("total", state.status.total);
+  text("unit", state.status.unit);
+  $("details").innerHTML = state.status.details
+    .map(([k, v]) => `<tr><td class="muted">${k}</td><td>${v}</td></tr>`).join("");
+  text("ended", state.ended ? `The episode has ended (${state.ended}): undo, or finish.` : "");
+  $("undo").disabled = finished || steps === 0;
+  $("finish").disabled = finished || steps === 0;
+  if (state.finished) done(state.finished);
+  await Promise.all(loads);
+  await new Promise((resolve) => requestAnimationFrame(() => resolve()));
+  window.carrtSteps = steps;
+}
+
+function done(saved) {
+  finished = true;
+  text("note", saved.note);
+  text("path", saved.path);
+  text("command-train", saved.commands.train);
+  text("command-run", saved.commands.run);
+  $("done").style.display = "block";
+  text("finish", "Saved");
+  $("undo").disabled = true;
+  $("finish").disabled = true;
+  document.body.dataset.finished = "1";
+}
+
+async function pump() {
+  if (busy) return;
+  busy = true;
+  while (queue.length) {
+    const item = queue.shift();
+    try {
+      const body = {session: session, step: steps};
+      if (item.kind === "key") body.key = item.key;
+      const state = await post(item.kind, body);
+      await show(state);
+      if (item.t0 !== undefined) window.carrtLatencies.push(performance.now() - item.t0);
+      text("error", "");
+    } catch (err) {
+      queue.length = 0;  // keys pressed after a refusal were pressed on a view that is stale
+      text("error", err.message);
+    }
+  }
+  busy = false;
+}
+
+function send(kind, extra) {
+  if (finished || session === null) return;
+  queue.push({kind: kind, ...extra});
+  pump();
+}
+
+document.addEventListener("keydown", (e) => {
+  if (finished || session === null) return;
+  if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === "z") {
+    e.preventDefault(); send("undo", {}); return;
+  }
+  if (e.ctrlKey || e.metaKey || e.altKey) return;  // the browser's own shortcuts
+  if (e.key === "Backspace") { e.preventDefault(); send("undo", {}); return; }
+  const binding = keymap.get(e.key);
+  if (!binding) return;
+  e.preventDefault();
+  if (e.repeat && queue.length) return;  // a held key does not pile up steps
+  send("key", {key: e.key, t0: e.timeStamp});
+});
+
+$("undo").addEventListener("click", () => send("undo", {}));
+let confirmTimer = null;
+$("finish").addEventListener("click", () => {
+  const button = $("finish");
+  if (!button.classList.contains("confirm")) {
+    button.classList.add("confirm");
+    button.textContent = "Click again to save";
+    confirmTimer = setTimeout(() => {
+      button.classList.remove("confirm"); button.textContent = "Finish and save";
+    }, 4000);
+    return;
+  }
+  clearTimeout(confirmTimer);
+  button.classList.remove("confirm");
+  button.textContent = "Saving...";
+  send("finish", {});
+});
+
+(async () => {
+  try {
+    const state = await post("start", {session: localStorage.getItem(storeKey)});
+    session = state.session;
+    localStorage.setItem(storeKey, session);
+    setup(state);
+    await show(state);
+  } catch (err) {
+    text("title", "");
+    text("error", err.message);
+    window.carrtSteps = -2;
+  }
+})();
+</script>
+</body>
+</html>
+"""

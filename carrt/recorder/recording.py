@@ -1,0 +1,200 @@
+"""One recording: a game, its journal, the page that owns it, and the messages that change it.
+
+Apart from HTTP: the server hands each message's name and body here and sends back what comes
+out (a state, or a refusal with its status). Every message is checked whole before anything
+changes, so a refused one changes nothing, in memory or on disk.
+
+Messages (JSON objects; `step` is how many steps the page has shown, so that a message sent
+twice, or from a page that missed a step, is refused instead of played again):
+
+    start   {"session": null | "<id>"}      claim the recording (or rejoin it with its id)
+    key     {"session", "key", "step"}      a key press: the game's binding for `key`
+    undo    {"session", "step"}             take back the last step
+    finish  {"session", "step"}             save the dataset; the recording is over
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import secrets
+from pathlib import Path
+from typing import Any
+
+from carrt.recorder.games import Game, Saved
+from carrt.recorder.journal import Journal
+
+MAX_BODY = 4096
+# each message's fields and the types they take (bool is refused where an int is meant)
+MESSAGES: dict[str, dict[str, tuple[type, ...]]] = {
+    "start": {"session": (str, type(None))},
+    "key": {"session": (str,), "key": (str,), "step": (int,)},
+    "undo": {"session": (str,), "step": (int,)},
+    "finish": {"session": (str,), "step": (int,)},
+}
+PAGE_KEYS = {"undo": ["Backspace", "ctrl+z"]}
+
+
+class Refused(Exception):
+    status = 409
+
+    def __init__(self, message: str):
+        super().__init__(message)
+        self.message = message
+
+
+class BadMessage(Refused):
+    """Malformed or unknown: 400."""
+
+    status = 400
+
+
+class Conflict(Refused):
+    """Well formed, but not now: another page's recording, a stale step, a finished one."""
+
+    status = 409
+
+
+def _type_names(types: tuple[type, ...]) -> str:
+    names = {str: "a string", int: "an integer", type(None): "null"}
+    return " or ".join(names[t] for t in types)
+
+
+def parse(name: str, body: bytes) -> dict[str, Any]:
+    """The message `name` with this body, checked field by field; BadMessage names what is
+    wrong."""
+    if name not in MESSAGES:
+        raise BadMessage(f"unknown message {name!r}: the messages are {', '.join(MESSAGES)}")
+    if len(body) > MAX_BODY:
+        raise BadMessage(f"the {name} message is {len(body)} bytes, more than {MAX_BODY}")
+    try:
+        message = json.loads(body)
+    except ValueError as e:
+        raise BadMessage(f"the {name} message is not JSON: {e}") from None
+    fields = MESSAGES[name]
+    if not isinstance(message, dict):
+        raise BadMessage(f"the {name} message must be a JSON object with {', '.join(fields)}")
+    unknown = sorted(set(message) - set(fields))
+    missing = [f for f in fields if f not in message]
+    if unknown or missing:
+        parts = ([f"unknown fields {unknown}"] if unknown else []) + (
+            [f"missing fields {missing}"] if missing else []
+        )
+        raise BadMessage(
+            f"the {name} message has {' and '.join(parts)}: it takes {', '.join(fields)}"
+        )
+    for field, types in fields.items():
+        value = message[field]
+        if type(value) not in types:  # exact: True is not the integer 1 here
+            raise BadMessage(
+                f"{name}.{field} must be {_type_names(types)}, not {json.dumps(value)}"
+            )
+    return message
+
+
+def data_url(png: bytes) -> str:
+    return "data:image/png;base64," + base64.b64encode(png).decode()
+
+
+class Recording:
+    def __init__(self, game: Game, journal: Journal, label: str, demos_dir: Path):
+        self.game, self.journal = game, journal
+        self.label, self.demos_dir = label, Path(demos_dir)
+        self.session: str | None = None
+        self.saved: Saved | None = None
+        game.play(journal.actions)
+
+    @property
+    def steps(self) -> int:
+        return len(self.journal.actions)
+
+    # -- messages ---------------------------------------------------------------------------------
+
+    def handle(self, name: str, body: bytes) -> dict[str, Any]:
+        message = parse(name, body)
+        if name == "start":
+            return self.start(message["session"])
+        self._check(message)
+        return getattr(self, name)(message)
+
+    def start(self, session: str | None) -> dict[str, Any]:
+        if self.saved is not None:
+            raise Conflict(f"this recording is finished: its dataset is {self.saved.path}")
+        if self.session is None:
+            self.session = secrets.token_urlsafe(16)
+        elif session != self.session:
+            raise Conflict(
+                "this server already records for another page: one recording per server. "
+                "Go back to that page (the same browser rejoins it), or start another "
+                "recorder for another recording"
+            )
+        return {"session": self.session, **self.state(full=True)}
+
+    def _check(self, message: dict[str, Any]) -> None:
+        if self.saved is not None:
+            raise Conflict(f"this recording is finished: its dataset is {self.saved.path}")
+        if self.session is None or message["session"] != self.session:
+            raise Conflict(
+                "this message is not from the page that records here (one recording per "
+                "server): send start first, or go back to that page"
+            )
+        if message["step"] != self.steps:
+            raise Conflict(
+                f"the page has shown {message['step']} steps, the recording holds {self.steps}: "
+                "reload the page"
+            )
+
+    def key(self, message: dict[str, Any]) -> dict[str, Any]:
+        action = self.game.action_of(message["key"])
+        if action is None:
+            keys = [k for b in self.game.bindings() for k in b.keys]
+            raise BadMessage(f"key {message['key']!r} plays no action: the keys are {keys}")
+        ended = self.game.ended()
+        if ended is not None:
+            raise Conflict(f"the episode has ended ({ended}): undo the last step, or finish")
+        self.journal.step(action)  # on disk before the game moves or the page hears of it
+        self.game.step(action)
+        return self.state()
+
+    def undo(self, message: dict[str, Any]) -> dict[str, Any]:
+        if not self.steps:
+            raise Conflict("there is no step to undo")
+        self.journal.undo()
+        self.game.play(self.journal.actions)
+        return self.state()
+
+    def finish(self, message: dict[str, Any] | None = None) -> dict[str, Any]:
+        if not self.steps:
+            raise Conflict("no step was taken yet: a demonstration needs at least one action")
+        self.saved = self.game.save(self.journal.actions, self.label, self.demos_dir)
+        self.journal.finish(str(self.saved.path))
+        return self.state()
+
+    # -- what the page shows ----------------------------------------------------------------------
+
+    def state(self, full: bool = False) -> dict[str, Any]:
+        state: dict[str, Any] = {
+            "steps": self.steps,
+            "ended": self.game.ended(),
+            "status": self.game.status(),
+            "frames": {k: data_url(v) for k, v in self.game.frames().items()},
+            "finished": None,
+        }
+        if self.saved is not None:
+            state["finished"] = {
+                "path": str(self.saved.path),
+                "commands": self.saved.commands,
+                "note": self.saved.note,
+            }
+        if full:
+            state.update(
+                title=self.game.title(),
+                journal=str(self.journal.path),
+                frames_shown=[list(f) for f in self.game.frames_shown],
+                bindings=[
+                    {"keys": list(b.keys), "label": b.label, "what": b.what}
+                    for b in self.game.bindings()
+                ],
+                page_keys=PAGE_KEYS,
+            )
+        return state

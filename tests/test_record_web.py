@@ -1,0 +1,649 @@
+"""The browser recorder (`python -m carrt.record --web`): its journal, its server's refusals,
+its command line, and a real headless Chromium playing a demonstration through the page."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import queue
+import re
+import shlex
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import threading
+import time
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import httpx
+import numpy as np
+import pytest
+
+with warnings.catch_warnings():  # starlette's note on httpx, which its client still runs on
+    warnings.simplefilter("ignore")
+    from starlette.testclient import TestClient
+
+from carrt import record
+from carrt.demos import DEMO_INSTANCE, load_demo
+from carrt.recorder.cli import run_overrides
+from carrt.recorder.games import MinigridGame, make_game
+from carrt.recorder.journal import Journal, JournalError
+from carrt.recorder.recording import Recording
+from carrt.recorder.server import build_app
+from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
+
+ROOT = Path(__file__).resolve().parents[1]
+DUAL = "CARRT/DualHallway-v0"
+SETUP = {
+    "env": "dual_hallway",
+    "env_id": DUAL,
+    "instance": DEMO_INSTANCE,
+    "env_kwargs": {"rules": "ours"},
+    "tile_size": 8,
+    "run_overrides": [],
+}
+TOKEN = "t0ken"
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def env_vars() -> dict[str, str]:
+    path = os.environ.get("PYTHONPATH", "")
+    return {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{path}" if path else str(ROOT)}
+
+
+def decode_png(data: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
+
+
+# -- the journal --------------------------------------------------------------------------------
+
+
+def test_the_journal_reads_back_its_steps_and_undos_in_order(tmp_path):
+    journal = Journal.create(tmp_path / "j.jsonl", {"game": "minigrid", "setup": SETUP})
+    for action in (FORWARD, RIGHT, FORWARD):
+        journal.step(action)
+    assert journal.undo() == FORWARD
+    journal.step(TOGGLE)
+    again = Journal.open(journal.path)
+    assert again.actions == [FORWARD, RIGHT, TOGGLE] == journal.actions
+    assert again.header["setup"] == SETUP and again.finished is None and again.dropped == 0
+    lines = journal.path.read_text().splitlines()
+    assert json.loads(lines[4]) == {"undo": 3} and len(lines) == 6
+    journal.finish("somewhere")
+    assert Journal.open(journal.path).finished == "somewhere"
+
+
+def test_a_partial_last_line_is_dropped_and_the_journal_continues_cleanly(tmp_path):
+    journal = Journal.create(tmp_path / "j.jsonl", {"setup": SETUP})
+    journal.step(FORWARD)
+    with open(journal.path, "a") as f:  # a crash in the middle of a write
+        f.write('{"action": 1, "st')
+    again = Journal.open(journal.path)
+    assert again.dropped == 1 and again.actions == [FORWARD]
+    again.step(LEFT)
+    assert Journal.open(journal.path).actions == [FORWARD, LEFT]
+
+
+@pytest.mark.parametrize(
+    "lines, message",
+    [
+        (['{"format": "other"}'], "not a carrt recording journal"),
+        (['{"format": "carrt.record.journal/1"}', '{"step": 2, "action": 1}'], "line 2"),
+        (['{"format": "carrt.record.journal/1"}', '{"undo": 1}'], "undo of step 1"),
+        (['{"format": "carrt.record.journal/1"}', "nonsense"], "line 2, is not JSON"),
+        (['{"format": "carrt.record.journal/1"}', '{"jump": 1}'], "unknown entry"),
+    ],
+)
+def test_a_journal_that_is_not_one_is_refused_naming_the_line(tmp_path, lines, message):
+    path = tmp_path / "j.jsonl"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(JournalError, match=message):
+        Journal.open(path)
+
+
+def test_a_journal_is_never_overwritten(tmp_path):
+    first = Journal.create(tmp_path / "j.jsonl", {"setup": SETUP})
+    first.step(FORWARD)
+    with pytest.raises(FileExistsError):
+        Journal.create(first.path, {"setup": SETUP})
+    second = Journal.create_unique(tmp_path, "j", {"setup": SETUP})
+    assert second.path.name == "j-1.jsonl" and Journal.open(first.path).actions == [FORWARD]
+
+
+@pytest.mark.parametrize(
+    "env_id, kwargs",
+    [(DUAL, {}), ("CARRT/CascadingLockDoor-v0", {}), ("MiniGrid-DoorKey-8x8-v0", {})],
+)
+def test_the_frames_are_minigrids_own_pixel_for_pixel(env_id, kwargs):
+    """The map redrawn cell by cell is minigrid's get_frame, the view its get_pov_render, along a
+    random walk that opens doors and carries keys."""
+    setup = {**SETUP, "env_id": env_id, "env_kwargs": kwargs, "tile_size": 12}
+    game = make_game("minigrid", setup)
+    rng = np.random.default_rng(0)
+    actions = rng.choice([LEFT, RIGHT, FORWARD, FORWARD, PICKUP, DROP, TOGGLE], size=300)
+    for step, action in enumerate(actions):
+        if game.ended():
+            break
+        game.step(int(action))
+        if step % 7 == 0 or action in (PICKUP, DROP, TOGGLE):
+            frames = game.frames()
+            assert np.array_equal(
+                decode_png(frames["map"]), game.base.get_frame(highlight=True, tile_size=12)
+            )
+            assert np.array_equal(decode_png(frames["view"]), game.base.get_pov_render(8))
+    assert len(game.found) > 5
+
+
+# -- the server, through starlette's test client ------------------------------------------------
+
+
+@pytest.fixture
+def served(tmp_path):
+    game = make_game("minigrid", SETUP)
+    journal = Journal.create(
+        tmp_path / "journals" / "j.jsonl", {"game": "minigrid", "setup": SETUP}
+    )
+    recording = Recording(game, journal, "mine", tmp_path)
+    client = TestClient(build_app(recording, TOKEN))
+    return recording, client
+
+
+def post(client, name, body, token=TOKEN):
+    content = body if isinstance(body, bytes) else json.dumps(body).encode()
+    return client.post(f"/api/{name}?token={token}", content=content)
+
+
+def start(client):
+    answer = post(client, "start", {"session": None})
+    assert answer.status_code == 200, answer.text
+    return answer.json()["session"]
+
+
+def test_every_request_without_the_token_gets_a_403(served):
+    recording, client = served
+    before = recording.journal.path.read_bytes()
+    for token in ("", "wrong", TOKEN + "x"):
+        query = f"?token={token}" if token else ""
+        assert client.get(f"/{query}").status_code == 403
+        assert client.get(f"/api/state{query}").status_code == 403
+        refused = client.post(f"/api/start{query}", content=b'{"session": null}')
+        assert refused.status_code == 403 and "token" in refused.text
+    assert recording.session is None and recording.journal.path.read_bytes() == before
+    page = client.get(f"/?token={TOKEN}")
+    assert page.status_code == 200 and "carrt recorder" in page.text
+    assert page.headers["referrer-policy"] == "no-referrer"
+
+
+@pytest.mark.parametrize(
+    "name, body, names",
+    [
+        ("key", b"{not json", "not JSON"),
+        ("key", b"[1, 2]", "JSON object"),
+        ("key", {"session": "S", "step": 1}, "missing fields ['key']"),
+        ("key", {"session": "S", "key": "ArrowUp", "step": 1, "x": 1}, "unknown fields ['x']"),
+        ("key", {"session": "S", "key": 38, "step": 1}, "key.key must be a string, not 38"),
+        ("key", {"session": "S", "key": "ArrowUp", "step": True}, "key.step must be an integer"),
+        ("key", {"session": "S", "key": "q", "step": 1}, "key 'q' plays no action"),
+        ("undo", {"session": "S", "step": "1"}, "undo.step must be an integer"),
+        ("teleport", {"session": "S"}, "unknown message 'teleport'"),
+        ("key", b"{" + b" " * 5000 + b"}", "more than 4096"),
+    ],
+)
+def test_a_malformed_or_unknown_message_gets_a_400_naming_it_and_changes_nothing(
+    served, name, body, names
+):
+    recording, client = served
+    session = start(client)
+    assert post(client, "key", {"session": session, "key": "ArrowUp", "step": 0}).status_code == 200
+    if isinstance(body, dict) and body.get("session") == "S":
+        body = {**body, "session": session}
+    journal, state = recording.journal.path.read_bytes(), recording.state()
+    answer = post(client, name, body)
+    assert answer.status_code == 400 and names in answer.json()["error"], answer.text
+    assert recording.journal.path.read_bytes() == journal and recording.state() == state
+
+
+def test_one_recording_per_server(served):
+    recording, client = served
+    session = start(client)
+    second = post(client, "start", {"session": None})
+    assert second.status_code == 409 and "one recording per server" in second.json()["error"]
+    other = post(client, "key", {"session": "another", "key": "ArrowUp", "step": 0})
+    assert other.status_code == 409 and recording.steps == 0
+    # the page that owns it rejoins with its session (a reloaded tab)
+    assert post(client, "start", {"session": session}).json()["session"] == session
+
+
+def test_a_message_from_a_page_that_missed_a_step_is_refused(served):
+    recording, client = served
+    session = start(client)
+    assert post(client, "key", {"session": session, "key": "ArrowUp", "step": 0}).status_code == 200
+    again = post(client, "key", {"session": session, "key": "ArrowUp", "step": 0})  # sent twice
+    assert again.status_code == 409 and "reload" in again.json()["error"]
+    assert recording.journal.actions == [FORWARD]
+
+
+def test_keys_undo_and_finish_make_the_dataset_named_by_its_content(served, tmp_path):
+    recording, client = served
+    session = start(client)
+    assert post(client, "undo", {"session": session, "step": 0}).status_code == 409
+    keys = ["ArrowUp", "ArrowRight", "ArrowUp", "ArrowLeft", "PageUp", "Tab", "Shift"]
+    keys += ["PageDown", " ", "Enter", "ArrowUp"]
+    for step, key in enumerate(keys):
+        answer = post(client, "key", {"session": session, "key": key, "step": step})
+        assert answer.status_code == 200 and answer.json()["steps"] == step + 1
+    undone = post(client, "undo", {"session": session, "step": len(keys)}).json()
+    assert undone["steps"] == len(keys) - 1
+    played = [FORWARD, RIGHT, FORWARD, LEFT, PICKUP, PICKUP, DROP, DROP, TOGGLE, DONE]
+    assert recording.journal.actions == played
+    # undo replays from the start: the same state as the actions played afresh
+    fresh = make_game("minigrid", SETUP)
+    fresh.play(played)
+    assert recording.game.status() == fresh.status() and recording.game.frames() == fresh.frames()
+
+    answer = post(client, "finish", {"session": session, "step": len(played)})
+    assert answer.status_code == 200, answer.text
+    finished = answer.json()["finished"]
+    path = Path(finished["path"])
+    assert re.fullmatch(r"mine-[0-9a-f]{12}", path.name) and path.parent == tmp_path
+    demo = load_demo(str(path), env_id=DUAL, instance=DEMO_INSTANCE)
+    assert demo.actions == tuple(played) and demo.source == "human"
+    assert Journal.open(recording.journal.path).finished == str(path)
+    assert finished["commands"]["train"].startswith("python -m carrt.train demo.name=")
+    assert f"demo.name={path}" in finished["commands"]["run"]
+    late = post(client, "key", {"session": session, "key": "ArrowUp", "step": len(played)})
+    assert late.status_code == 409 and "finished" in late.json()["error"]
+    # the same recording saved again is the same dataset, kept as it is
+    stamp = (path / "data" / "main_data.hdf5").stat().st_mtime_ns
+    again = recording.game.save(played, "mine", tmp_path)
+    assert again.path == path and "kept" in again.note
+    assert (path / "data" / "main_data.hdf5").stat().st_mtime_ns == stamp
+
+
+def test_a_foreign_dataset_under_the_name_is_never_overwritten(served, tmp_path):
+    recording, client = served
+    session = start(client)
+    post(client, "key", {"session": session, "key": "ArrowUp", "step": 0})
+    name = recording.game.save([FORWARD], "mine", tmp_path / "elsewhere").path.name
+    shutil.copytree(
+        recording.game.save([RIGHT], "other", tmp_path / "elsewhere").path, tmp_path / name
+    )
+    answer = post(client, "finish", {"session": session, "step": 1})
+    assert answer.status_code == 500 and "holds another demonstration" in answer.json()["error"]
+    assert "--finish" in answer.json()["error"]
+    assert load_demo(str(tmp_path / name)).actions == (RIGHT,)  # untouched
+    assert Journal.open(recording.journal.path).finished is None
+
+
+def test_an_empty_recording_cannot_be_finished(served):
+    recording, client = served
+    session = start(client)
+    answer = post(client, "finish", {"session": session, "step": 0})
+    assert answer.status_code == 409 and "at least one action" in answer.json()["error"]
+
+
+# -- the command line ---------------------------------------------------------------------------
+
+
+def test_flags_stand_anywhere_among_the_overrides():
+    words = ["env=dual_hallway", "demo.name=mine", "instance=1000001"]
+    forms = [
+        ["--web", "--port", "0", *words],
+        [words[0], "--web", words[1], "--port=0", words[2]],
+        [*words, "--port", "0", "--web"],
+    ]
+    for form in forms:
+        ns, overrides = record.parse_args(form)
+        assert ns.web and ns.port == 0 and overrides == words, form
+    assert run_overrides(["env=minigrid", "env.id=MiniGrid-Empty-5x5-v0", "demo.name=x"]) == [
+        "env=minigrid",
+        "env.id=MiniGrid-Empty-5x5-v0",
+    ]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--web", "instance=-1"], "instance=-1 is not valid"),
+        (["--web", "demo.name=a/b"], "demo.name='a/b' is not a recording name"),
+        (["--web", "out=somewhere"], "out=somewhere is the keyboard recorder's"),
+        (["--web", "env.id=CARRT/Nope-v0"], "is not a registered env"),
+        (["--web", "--port", "70000"], "--port 70000 is not a port"),
+        (["--port", "1", "env=dual_hallway"], "add --web"),
+        (["--finish", "nowhere.jsonl"], "no journal at nowhere.jsonl"),
+        (["--web", "--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_bad_input_gets_one_message_and_writes_nothing(
+    tmp_path, monkeypatch, capsys, argv, message
+):
+    monkeypatch.chdir(tmp_path)
+    assert record.main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert not any(tmp_path.iterdir())
+
+
+class Server:
+    """`python -m carrt.record ...` as a real subprocess, its URL and journal read from its
+    output."""
+
+    def __init__(self, args: list[str], cwd: Path):
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "carrt.record", *args],
+            cwd=cwd,
+            env=env_vars(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.output: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+        self.url = self.wait_for(r"open: (\S+)").group(1)
+        self.journal = Path(cwd, self.wait_for(r"journal: (\S+)").group(1))
+        self.token = self.url.split("token=", 1)[1]
+        self.base = self.url.split("/?", 1)[0]
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.put(line)
+        self.lines.put("")
+
+    def wait_for(self, pattern: str, timeout: float = 120) -> re.Match:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=1)
+            except queue.Empty:
+                continue
+            self.output.append(line)
+            if line == "":
+                break
+            found = re.search(pattern, line)
+            if found:
+                return found
+        raise AssertionError(f"no line matching {pattern!r} in:\n{''.join(self.output)}")
+
+    def rest(self, timeout: float = 120) -> str:
+        self.proc.wait(timeout=timeout)
+        while True:
+            line = self.lines.get(timeout=timeout)
+            if line == "":
+                return "".join(self.output)
+            self.output.append(line)
+
+    def post(self, name: str, body, token: str | None = None) -> httpx.Response:
+        content = body if isinstance(body, bytes) else json.dumps(body).encode()
+        token = self.token if token is None else token
+        return httpx.post(f"{self.base}/api/{name}?token={token}", content=content, timeout=60)
+
+    def state(self) -> dict:
+        return httpx.get(f"{self.base}/api/state?token={self.token}", timeout=60).json()
+
+    def kill(self, sig=signal.SIGKILL) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        self.proc.wait(timeout=60)
+
+
+def readme_section() -> str:
+    text = (ROOT / "README.md").read_text()
+    return text.split("### Recording a demonstration in a browser", 1)[1].split("\n## ", 1)[0]
+
+
+def readme_commands(prefix: str) -> list[str]:
+    """The README section's commands that start with `prefix`, lines joined at a backslash."""
+    blocks = re.findall(r"```\n(.*?)```", readme_section(), flags=re.S)
+    joined = "\n".join(blocks).replace("\\\n", " ")
+    commands = [line.split("  #", 1)[0].strip() for line in joined.splitlines()]
+    return [c for c in commands if c.startswith(prefix)]
+
+
+def test_the_readmes_record_commands_run_as_written(tmp_path):
+    """The README's recorder commands, each as written, in a fresh dir: `--web` in the forms
+    it shows (flags before, between and after the overrides) serves, takes a key, and leaves a
+    journal when stopped; `--resume` continues it; `--finish` makes the dataset, whose printed
+    commands are the README's train and run forms."""
+    web = readme_commands("python -m carrt.record")
+    assert len(web) >= 3, web
+    journal = None
+    for command in web:
+        words = shlex.split(command)[3:]
+        if "--finish" in words or "--resume" in words:
+            continue
+        server = Server(words, tmp_path)
+        session = server.post("start", {"session": None}).json()["session"]
+        assert server.post("key", {"session": session, "key": "ArrowUp", "step": 0}).is_success
+        server.kill(signal.SIGINT)
+        assert "--resume" in server.rest() and Journal.open(server.journal).actions == [FORWARD]
+        journal = journal or server.journal
+    (resume,) = [c for c in web if "--resume" in c]
+    (finish,) = [c for c in web if "--finish" in c]
+    placeholder = re.search(r"--resume (\S+)", resume).group(1)
+    assert placeholder in finish
+    server = Server(shlex.split(resume.replace(placeholder, str(journal)))[3:], tmp_path)
+    assert server.state()["steps"] == 1
+    server.kill(signal.SIGINT)
+    done = subprocess.run(
+        shlex.split(finish.replace(placeholder, str(journal))),
+        cwd=tmp_path,
+        env=env_vars(),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    path = re.search(r"The dataset: (\S+)", done.stdout).group(1)
+    assert load_demo(str(tmp_path / path)).actions == (FORWARD,)
+    printed = re.findall(r"(python -m carrt\.(?:train|run) .*)", done.stdout)
+    shown = readme_commands("python -m carrt.train") + readme_commands(
+        "python -m carrt.run planner=ca_rrt demo"
+    )
+    form = [re.sub(r"demo\.name=\S+", "demo.name=X", c) for c in printed]
+    assert form == [re.sub(r"demo\.name=\S+", "demo.name=X", c) for c in shown]
+
+
+def test_help_names_the_browser_recorder():
+    proc = subprocess.run(
+        [sys.executable, "-m", "carrt.record", "env=dual_hallway", "--help"],
+        env=env_vars(),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0 and "--web" in proc.stdout and "--resume" in proc.stdout
+
+
+def test_another_host_is_served_with_a_warning(tmp_path):
+    server = Server(["--web", "--host", "127.0.0.2", f"demos_dir={tmp_path}"], tmp_path)
+    assert "warning: serving on 127.0.0.2" in "".join(server.output)
+    assert server.base.startswith("http://127.0.0.2:") and server.state()["steps"] == 0
+    server.kill(signal.SIGTERM)
+
+
+# -- a real browser -----------------------------------------------------------------------------
+
+
+def decode(data_url: str) -> np.ndarray:
+    return decode_png(base64.b64decode(data_url.split(",", 1)[1]))
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"no chromium at {CHROMIUM}: apt-get install chromium (.ci/run installs it)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(
+            executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
+        )
+        yield launched
+        launched.close()
+
+
+def open_page(browser, url: str):
+    # bypass_csp: the page forbids eval, which playwright's wait_for_function uses
+    context = browser.new_context(viewport={"width": 1280, "height": 860}, bypass_csp=True)
+    page = context.new_page()
+    page.goto(url)
+    page.wait_for_function("window.carrtSteps >= 0", timeout=60_000)
+    return page
+
+
+def press(page, key: str, steps: int) -> None:
+    page.keyboard.press(key)
+    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
+
+
+def save_screenshot(page, path: Path) -> None:
+    """The README's picture of the page; rewritten only when its pixels change."""
+    from PIL import Image
+
+    shot = page.screenshot()
+    if path.exists():
+        old = np.asarray(Image.open(path).convert("RGB"))
+        new = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))
+        if old.shape == new.shape and np.array_equal(old, new):
+            return
+    path.write_bytes(shot)
+
+
+# keys as playwright names them, and the action each plays (minigrid's manual control)
+KEYS = {
+    "ArrowUp": FORWARD,
+    "ArrowLeft": LEFT,
+    "ArrowRight": RIGHT,
+    "Space": TOGGLE,
+    "Tab": PICKUP,
+    "PageUp": PICKUP,
+    "Shift": DROP,
+    "PageDown": DROP,
+    "Enter": DONE,
+}
+# a walk in DualHallway's start room that presses every key of the legend
+PLAY = ["ArrowUp", "ArrowLeft", "ArrowUp", "ArrowUp", "ArrowLeft", "ArrowUp", "Space", "Tab"]
+PLAY += ["Shift", "PageUp", "PageDown", "Enter", "ArrowRight", "ArrowUp", "ArrowUp", "ArrowLeft"]
+PLAY += ["ArrowUp", "ArrowRight", "ArrowRight", "ArrowUp", "ArrowUp", "Space", "ArrowUp"]
+
+
+def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
+    server = Server(
+        [
+            "--web",
+            "env=dual_hallway",
+            f"instance={DEMO_INSTANCE}",
+            "demo.name=browser",
+            f"demos_dir={tmp_path}",
+        ],  # fmt: skip
+        ROOT,
+    )
+    page = open_page(browser, server.url)
+    assert page.inner_text("#total") == "213"
+    legend = page.inner_text("#legend")
+    assert all(word in legend for word in ("Space", "Tab / PgUp", "Shift / PgDn", "Backspace"))
+    expected: list[int] = []
+    for key in PLAY[:12]:
+        expected.append(KEYS[key])
+        press(page, key, len(expected))
+    # undo: the button, then the key
+    page.click("#undo")
+    page.wait_for_function(f"window.carrtSteps === {len(expected) - 1}")
+    press(page, "Backspace", len(expected) - 2)
+    expected = expected[:-2]
+    assert Journal.open(server.journal).actions == expected
+    for key in PLAY[12:18]:
+        expected.append(KEYS[key])
+        press(page, key, len(expected))
+    save_screenshot(page, ROOT / "docs" / "recorder.png")
+
+    # refused, each changing nothing: no token, a malformed message, a second recording
+    assert httpx.get(f"{server.base}/?token=", timeout=60).status_code == 403
+    assert server.post("start", {"session": None}, token="guess").status_code == 403
+    malformed = server.post("key", b'{"session": 1, "key": "ArrowUp"}')
+    assert malformed.status_code == 400 and "missing fields ['step']" in malformed.json()["error"]
+    second = server.post("start", {"session": None})
+    assert second.status_code == 409 and "one recording per server" in second.json()["error"]
+    stranger = browser.new_page(bypass_csp=True)
+    stranger.goto(server.url)  # another browser's page: refused, shown on it
+    stranger.wait_for_function("window.carrtSteps === -2")
+    assert "one recording per server" in stranger.inner_text("#error")
+    assert server.state()["steps"] == len(expected)
+
+    # killed mid-recording: the journal holds every step the page showed
+    server.kill(signal.SIGKILL)
+    assert Journal.open(server.journal).actions == expected
+    resumed = Server(["--resume", str(server.journal)], ROOT)
+    page = open_page(browser, resumed.url)
+    assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
+    for key in PLAY[18:]:
+        expected.append(KEYS[key])
+        press(page, key, len(expected))
+
+    # latency: key press to the new frames decoded and painted, 100 presses one at a time
+    before = page.evaluate("window.carrtLatencies.length")
+    for i in range(100):
+        key = "ArrowLeft" if i % 2 == 0 else "ArrowRight"
+        expected.append(KEYS[key])
+        press(page, key, len(expected))
+    latencies = page.evaluate("window.carrtLatencies")[before:]
+    served = page.evaluate("window.carrtServerMs")[before:]
+    assert len(latencies) == 100 == len(served)
+    with capsys.disabled():
+        print(
+            f"\nrecorder: key press to updated frame, median of {len(latencies)} presses: "
+            f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
+            f"max {max(latencies):.1f}; the server's share: median "
+            f"{statistics.median(served):.1f} ms)"
+        )
+    view = decode(page.get_attribute("#frame-view", "src"))
+
+    page.click("#finish")
+    page.click("#finish")  # the second click confirms
+    page.wait_for_function("document.body.dataset.finished === '1'", timeout=300_000)
+    path = Path(page.inner_text("#path"))
+    commands = page.inner_text("#command-train"), page.inner_text("#command-run")
+    out = resumed.rest()
+    assert resumed.proc.returncode == 0, out
+    assert commands[0] in out and commands[1] in out
+    assert commands[1].startswith("python -m carrt.run planner=ca_rrt env=dual_hallway")
+
+    # the dataset: exactly those actions, and the observations minigrid's own step gives
+    import minari
+
+    assert path.parent == tmp_path and path.name.startswith("browser-")
+    demo = load_demo(str(path), env_id=DUAL, instance=DEMO_INSTANCE)
+    assert list(demo.actions) == expected
+    episode = minari.MinariDataset(path / "data")[0]
+    env = gym.make(DUAL, rules="ours")
+    obs, _ = env.reset(seed=DEMO_INSTANCE)
+    images, directions = [obs["image"]], [obs["direction"]]
+    for action in expected:
+        obs, *_ = env.step(action)
+        images.append(obs["image"])
+        directions.append(obs["direction"])
+    assert np.array_equal(episode.actions, expected)
+    assert np.array_equal(episode.observations["image"], np.stack(images))
+    assert np.array_equal(episode.observations["direction"], directions)
+    # the page's first-person frame is the view the cloned policy learns from, pixel for pixel
+    assert np.array_equal(view, env.unwrapped.get_pov_render(tile_size=8))
+    assert isinstance(make_game("minigrid", SETUP), MinigridGame)
