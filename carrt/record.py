@@ -19,8 +19,8 @@ In a browser, on a machine without a screen (carrt/recorder/):
 
     python -m carrt.record --web env=dual_hallway demo.name=mine
     python -m carrt.record --web --port 8765 env=cascading_lock_door instance=1000001
-    python -m carrt.record --resume outputs/demos/journals/mine-20260101-120000.jsonl
-    python -m carrt.record --finish outputs/demos/journals/mine-20260101-120000.jsonl
+    python -m carrt.record --resume outputs/demos/journals/mine.jsonl
+    python -m carrt.record --finish outputs/demos/journals/mine.jsonl
 
 `--web` serves the recording page on 127.0.0.1 (a free port, or `--port N`) and prints its
 URL, which carries a random token. The page shows the map and the first-person view the cloned
@@ -306,7 +306,7 @@ def keyboard(argv: list[str]) -> int:
         return 1
     demo = recorder.demonstration(name=out.name)
     try:
-        save_demo(demo, out)
+        save_demo(demo, out.resolve())  # Minari joins a relative dataset root onto itself
     except Exception as e:
         kept = _save_unsaved(demo, out)
         print(f"carrt.record: could not save {out} ({e}); the actions are in {kept}")

@@ -410,56 +410,93 @@ def readme_section() -> str:
     return text.split("### Recording a demonstration in a browser", 1)[1].split("\n## ", 1)[0]
 
 
+def readme_blocks() -> list[str]:
+    return re.findall(r"```\n(.*?)```", readme_section(), flags=re.S)
+
+
 def readme_commands(prefix: str) -> list[str]:
-    """The README section's commands that start with `prefix`, lines joined at a backslash."""
-    blocks = re.findall(r"```\n(.*?)```", readme_section(), flags=re.S)
-    joined = "\n".join(blocks).replace("\\\n", " ")
-    commands = [line.split("  #", 1)[0].strip() for line in joined.splitlines()]
+    """The README section's commands that start with `prefix`."""
+    commands = [line.split("  #", 1)[0].strip() for line in "\n".join(readme_blocks()).splitlines()]
     return [c for c in commands if c.startswith(prefix)]
 
 
-def test_the_readmes_record_commands_run_as_written(tmp_path):
-    """The README's recorder commands, each as written, in a fresh dir: `--web` in the forms
-    it shows (flags before, between and after the overrides) serves, takes a key, and leaves a
-    journal when stopped; `--resume` continues it; `--finish` makes the dataset, whose printed
-    commands are the README's train and run forms."""
+def shell(script: str, cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
+    """`script` in bash, with `python` the interpreter running the tests."""
+    env = env_vars()
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    return subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", script],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def workflow_blocks() -> tuple[str, str]:
+    """The README's train-and-run block and its comparison block."""
+    (train,) = [b for b in readme_blocks() if "python -m carrt.train" in b]
+    (compare,) = [b for b in readme_blocks() if "python -m carrt.aggregate" in b]
+    return train, compare
+
+
+def record_as_the_readme_does(cwd: Path) -> str:
+    """Every record command of the README, as written, in `cwd`: each `--web` form (flags
+    before, between and after the overrides) serves, takes a key and leaves a journal when
+    stopped; `--resume` continues the first; `--finish` makes its dataset. Returns what
+    `--finish` printed."""
     web = readme_commands("python -m carrt.record")
-    assert len(web) >= 3, web
-    journal = None
+    first = None
     for command in web:
         words = shlex.split(command)[3:]
         if "--finish" in words or "--resume" in words:
             continue
-        server = Server(words, tmp_path)
+        server = Server(words, cwd)
         session = server.post("start", {"session": None}).json()["session"]
         assert server.post("key", {"session": session, "key": "ArrowUp", "step": 0}).is_success
         server.kill(signal.SIGINT)
         assert "--resume" in server.rest() and Journal.open(server.journal).actions == [FORWARD]
-        journal = journal or server.journal
+        first = first or server.journal
     (resume,) = [c for c in web if "--resume" in c]
     (finish,) = [c for c in web if "--finish" in c]
-    placeholder = re.search(r"--resume (\S+)", resume).group(1)
-    assert placeholder in finish
-    server = Server(shlex.split(resume.replace(placeholder, str(journal)))[3:], tmp_path)
+    assert Path(cwd, shlex.split(resume)[-1]) == first == Path(cwd, shlex.split(finish)[-1])
+    server = Server(shlex.split(resume)[3:], cwd)
     assert server.state()["steps"] == 1
     server.kill(signal.SIGINT)
-    done = subprocess.run(
-        shlex.split(finish.replace(placeholder, str(journal))),
-        cwd=tmp_path,
-        env=env_vars(),
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    done = shell(finish, cwd)
     assert done.returncode == 0, done.stderr
-    path = re.search(r"The dataset: (\S+)", done.stdout).group(1)
+    return done.stdout
+
+
+def test_the_readmes_workflow_runs_as_written(tmp_path):
+    """Record (every form the README shows), then the README's train and run commands, as
+    written; the comparison with its seeds cut to two (the slow test runs it whole)."""
+    printed = record_as_the_readme_does(tmp_path)
+    path = re.search(r"The dataset: (\S+)", printed).group(1)
     assert load_demo(str(tmp_path / path)).actions == (FORWARD,)
-    printed = re.findall(r"(python -m carrt\.(?:train|run) .*)", done.stdout)
-    shown = readme_commands("python -m carrt.train") + readme_commands(
-        "python -m carrt.run planner=ca_rrt demo"
+    # what the page and the terminal show is the README's train and run forms
+    shown = re.findall(r"(python -m carrt\.(?:train|run) .*)", printed)
+    written = readme_commands("python -m carrt.train") + readme_commands(
+        "python -m carrt.run planner=ca_rrt env=dual_hallway demo"
     )
-    form = [re.sub(r"demo\.name=\S+", "demo.name=X", c) for c in printed]
-    assert form == [re.sub(r"demo\.name=\S+", "demo.name=X", c) for c in shown]
+    assert [c.replace(path, "$DEMO") for c in shown] == written
+    train, compare = workflow_blocks()
+    assert compare.count("seed=range(20)") == 2
+    done = shell(train + compare.replace("seed=range(20)", "seed=range(2)"), tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "ca_rrt on CARRT/DualHallway-v0" in done.stdout
+    summary = (tmp_path / "outputs" / "compare" / "summary.md").read_text()
+    assert "ca_rrt [mine]" in summary and "weighted_rrt" in summary
+
+
+@pytest.mark.slow
+def test_the_readmes_comparison_runs_whole(tmp_path):
+    record_as_the_readme_does(tmp_path)
+    train, compare = workflow_blocks()
+    done = shell(train + compare, tmp_path, timeout=3600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "ca_rrt [mine]" in (tmp_path / "outputs" / "compare" / "summary.md").read_text()
 
 
 def test_help_names_the_browser_recorder():
@@ -547,16 +584,9 @@ PLAY += ["ArrowUp", "ArrowRight", "ArrowRight", "ArrowUp", "ArrowUp", "Space", "
 
 
 def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
-    server = Server(
-        [
-            "--web",
-            "env=dual_hallway",
-            f"instance={DEMO_INSTANCE}",
-            "demo.name=browser",
-            f"demos_dir={tmp_path}",
-        ],  # fmt: skip
-        ROOT,
-    )
+    # in a dir of its own, so that the page (and the screenshot) shows the default paths
+    words = ["--web", "env=dual_hallway", f"instance={DEMO_INSTANCE}", "demo.name=browser"]
+    server = Server(words, tmp_path)
     page = open_page(browser, server.url)
     assert page.inner_text("#total") == "213"
     legend = page.inner_text("#legend")
@@ -592,7 +622,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     # killed mid-recording: the journal holds every step the page showed
     server.kill(signal.SIGKILL)
     assert Journal.open(server.journal).actions == expected
-    resumed = Server(["--resume", str(server.journal)], ROOT)
+    resumed = Server(["--resume", str(server.journal)], tmp_path)
     page = open_page(browser, resumed.url)
     assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
     for key in PLAY[18:]:
@@ -620,7 +650,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     page.click("#finish")
     page.click("#finish")  # the second click confirms
     page.wait_for_function("document.body.dataset.finished === '1'", timeout=300_000)
-    path = Path(page.inner_text("#path"))
+    path = tmp_path / page.inner_text("#path")
     commands = page.inner_text("#command-train"), page.inner_text("#command-run")
     out = resumed.rest()
     assert resumed.proc.returncode == 0, out
@@ -630,7 +660,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     # the dataset: exactly those actions, and the observations minigrid's own step gives
     import minari
 
-    assert path.parent == tmp_path and path.name.startswith("browser-")
+    assert path.parent == tmp_path / "outputs" / "demos" and path.name.startswith("browser-")
     demo = load_demo(str(path), env_id=DUAL, instance=DEMO_INSTANCE)
     assert list(demo.actions) == expected
     episode = minari.MinariDataset(path / "data")[0]

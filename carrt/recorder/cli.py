@@ -170,8 +170,9 @@ def main(ns, overrides: list[str]) -> int:
                 "or leave it out for a free one"
             ) from None
         if journal is None:
-            stem = f"{header['label']}-{time.strftime('%Y%m%d-%H%M%S')}"
-            journal = Journal.create_unique(Path(header["demos_dir"]) / "journals", stem, header)
+            # <label>.jsonl, or <label>-1.jsonl, ...: short to type for --resume
+            where = Path(header["demos_dir"]) / "journals"
+            journal = Journal.create_unique(where, header["label"], header)
     except (UsageError, JournalError, ValueError) as e:
         print(f"carrt.record: {e}", file=sys.stderr)
         return EXIT_USAGE

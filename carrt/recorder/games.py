@@ -277,7 +277,8 @@ class MinigridGame:
         if path.exists():
             note = f"{path} already held this recording: kept, not written again"
         else:
-            save_demo(self.demonstration(actions, name=path.name), path)
+            # absolute: Minari joins a relative MINARI_DATASETS_PATH onto itself
+            save_demo(self.demonstration(actions, name=path.name), path.resolve())
             note = f"wrote {path}"
         loaded = load_demo(str(path), env_id=self.env_id, instance=self.instance, verify=True)
         if loaded.actions != demo.actions:  # a foreign dir under our name: never overwritten

@@ -21,7 +21,8 @@ PAGE = r"""<!doctype html>
   h1 small { font-weight: 400; color: #666; }
   main { display: flex; gap: 18px; align-items: flex-start; }
   figure { margin: 0; background: #fff; padding: 8px; border: 1px solid #ddd; border-radius: 6px; }
-  figcaption { font-size: 12px; color: #555; margin-top: 6px; max-width: 280px; }
+  /* as wide as its frame, no wider */
+  figcaption { font-size: 12px; color: #555; margin-top: 6px; width: 0; min-width: 100%; }
   img { image-rendering: pixelated; display: block; }
   #frame-map { max-height: calc(100vh - 110px); max-width: 42vw; }
   #frame-view, #frame-screen { width: 280px; height: 280px; }
@@ -210,10 +211,12 @@ document.addEventListener("keydown", (e) => {
   send("key", {key: e.key, t0: e.timeStamp});
 });
 
-$("undo").addEventListener("click", () => send("undo", {}));
+// a clicked button gives its focus back, so that Space and Enter stay the game's keys
+$("undo").addEventListener("click", (e) => { e.currentTarget.blur(); send("undo", {}); });
 let confirmTimer = null;
-$("finish").addEventListener("click", () => {
+$("finish").addEventListener("click", (e) => {
   const button = $("finish");
+  button.blur();
   if (!button.classList.contains("confirm")) {
     button.classList.add("confirm");
     button.textContent = "Click again to save";
