@@ -577,10 +577,14 @@ KEYS = {
     "PageDown": DROP,
     "Enter": DONE,
 }
-# a walk in DualHallway's start room that presses every key of the legend
-PLAY = ["ArrowUp", "ArrowLeft", "ArrowUp", "ArrowUp", "ArrowLeft", "ArrowUp", "Space", "Tab"]
-PLAY += ["Shift", "PageUp", "PageDown", "Enter", "ArrowRight", "ArrowUp", "ArrowUp", "ArrowLeft"]
-PLAY += ["ArrowUp", "ArrowRight", "ArrowRight", "ArrowUp", "ArrowUp", "Space", "ArrowUp"]
+# a walk on DualHallway's instance 1,000,000 that presses every key of the legend in its start
+# room, then opens the right hallway's door and walks in (the screenshot), then turns round
+START_ROOM = ["ArrowUp", "ArrowLeft", "ArrowUp", "ArrowUp", "ArrowLeft", "ArrowUp", "Space"]
+START_ROOM += ["Tab", "Shift", "PageUp", "PageDown", "Enter"]  # two of them undone
+TO_THE_HALLWAY = ["ArrowRight", "ArrowUp", "ArrowUp", "ArrowLeft", "ArrowUp", "ArrowRight"]
+TO_THE_HALLWAY += ["ArrowUp", "ArrowLeft", "ArrowUp", "ArrowRight", "Space", "ArrowUp"]
+TO_THE_HALLWAY += ["ArrowUp", "ArrowUp", "ArrowUp", "ArrowUp"]
+AFTER_RESUME = ["ArrowRight", "ArrowRight", "ArrowUp", "ArrowUp", "ArrowLeft", "ArrowUp"]
 
 
 def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
@@ -592,7 +596,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     legend = page.inner_text("#legend")
     assert all(word in legend for word in ("Space", "Tab / PgUp", "Shift / PgDn", "Backspace"))
     expected: list[int] = []
-    for key in PLAY[:12]:
+    for key in START_ROOM:
         expected.append(KEYS[key])
         press(page, key, len(expected))
     # undo: the button, then the key
@@ -601,7 +605,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     press(page, "Backspace", len(expected) - 2)
     expected = expected[:-2]
     assert Journal.open(server.journal).actions == expected
-    for key in PLAY[12:18]:
+    for key in TO_THE_HALLWAY:
         expected.append(KEYS[key])
         press(page, key, len(expected))
     save_screenshot(page, ROOT / "docs" / "recorder.png")
@@ -625,7 +629,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     resumed = Server(["--resume", str(server.journal)], tmp_path)
     page = open_page(browser, resumed.url)
     assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
-    for key in PLAY[18:]:
+    for key in AFTER_RESUME:
         expected.append(KEYS[key])
         press(page, key, len(expected))
 
