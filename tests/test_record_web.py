@@ -133,8 +133,8 @@ def test_a_journal_is_never_overwritten(tmp_path):
     [(DUAL, {}), ("CARRT/CascadingLockDoor-v0", {}), ("MiniGrid-DoorKey-8x8-v0", {})],
 )
 def test_the_frames_are_minigrids_own_pixel_for_pixel(env_id, kwargs):
-    """The map redrawn cell by cell is minigrid's get_frame, the view its get_pov_render, along a
-    random walk that opens doors and carries keys."""
+    """The frames drawn from their tiles are minigrid's get_frame and get_pov_render, along a
+    random walk that opens doors and carries keys; each tile is sent once."""
     setup = {**SETUP, "env_id": env_id, "env_kwargs": kwargs, "tile_size": 12}
     game = make_game("minigrid", setup)
     rng = np.random.default_rng(0)
@@ -144,12 +144,11 @@ def test_the_frames_are_minigrids_own_pixel_for_pixel(env_id, kwargs):
             break
         game.step(int(action))
         if step % 7 == 0 or action in (PICKUP, DROP, TOGGLE):
-            frames = game.frames()
-            assert np.array_equal(
-                decode_png(frames["map"]), game.base.get_frame(highlight=True, tile_size=12)
-            )
-            assert np.array_equal(decode_png(frames["view"]), game.base.get_pov_render(8))
+            frames = {k: game.sheet.image(v) for k, v in game.frames().items()}
+            assert np.array_equal(frames["map"], game.base.get_frame(highlight=True, tile_size=12))
+            assert np.array_equal(frames["view"], game.base.get_pov_render(8))
     assert len(game.found) > 5
+    assert len(game.tiles) == len({t.tobytes() for t in game.tiles}) < 300
 
 
 # -- the server, through starlette's test client ------------------------------------------------
@@ -257,7 +256,10 @@ def test_keys_undo_and_finish_make_the_dataset_named_by_its_content(served, tmp_
     # undo replays from the start: the same state as the actions played afresh
     fresh = make_game("minigrid", SETUP)
     fresh.play(played)
-    assert recording.game.status() == fresh.status() and recording.game.frames() == fresh.frames()
+    assert recording.game.status() == fresh.status()
+    for name, frame in recording.game.frames().items():
+        again = fresh.frames()[name]
+        assert np.array_equal(recording.game.sheet.image(frame), fresh.sheet.image(again))
 
     answer = post(client, "finish", {"session": session, "step": len(played)})
     assert answer.status_code == 200, answer.text
@@ -649,7 +651,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
             f"max {max(latencies):.1f}; the server's share: median "
             f"{statistics.median(served):.1f} ms)"
         )
-    view = decode(page.get_attribute("#frame-view", "src"))
+    view = decode(page.evaluate("document.getElementById('frame-view').toDataURL()"))
 
     page.click("#finish")
     page.click("#finish")  # the second click confirms

@@ -50,6 +50,8 @@ class Game(Protocol):
     frames_shown: ClassVar[tuple[tuple[str, str], ...]]
     # what rebuilds the game (JSON): the journal's header keeps it
     setup: dict[str, Any]
+    # the tiles of its Tiled frames (RGB arrays), appended to only
+    tiles: list[np.ndarray]
 
     def title(self) -> str: ...
     def bindings(self) -> Sequence[Binding]: ...
@@ -61,8 +63,9 @@ class Game(Protocol):
     def ended(self) -> str | None:
         """Why no further step can be taken (the episode terminated), or None."""
 
-    def frames(self) -> dict[str, bytes]:
-        """Each shown frame as PNG bytes."""
+    def frames(self) -> dict[str, bytes | Tiled]:
+        """Each shown frame: PNG bytes, or a `Tiled` frame of the game's `tiles` (a list of
+        RGB arrays, only ever appended to; a game without tiles has none)."""
 
     def status(self) -> dict[str, Any]:
         """`found` and `total` (what the tester has reached against what can be) with their
@@ -109,45 +112,67 @@ def highlight_mask(base, vis_mask: np.ndarray) -> np.ndarray:
     return mask
 
 
-class MapPainter:
-    """minigrid's `get_frame(highlight=True)`, pixel for pixel, redrawing only the cells whose
-    tile changed since the last frame: a step changes a few cells of hundreds, and redrawing
-    them all is most of a key press's time on the server.
+@dataclass(frozen=True)
+class Tiled:
+    """A frame drawn from tiles: `cells[j * width + i]` is the index of the tile at (i, j) in
+    the game's `tiles`. The page keeps the tiles it has been sent and redraws only the cells
+    whose index changed, so a key press sends a few hundred integers and no image."""
+
+    width: int
+    height: int
+    size: int  # pixels per tile
+    cells: list[int]
+
+
+class TileSheet:
+    """The tiles a game's frames have used, each once, in the order first used.
 
     A grid class's `render_tile` (minigrid's, or carrt's BoundedGrid's, keyed by the full
-    encoding) returns its cached array for an unchanged tile, so an unchanged cell is the same
-    array object as last time."""
+    encoding) returns its cached array for a tile drawn before, so a tile is known by that
+    array; the sheet keeps each array, so that its identity is never reused. minigrid's tiles
+    are floats (a supersampled mean) that `Grid.render` casts into its uint8 image: the sheet
+    holds them cast the same way."""
 
-    def __init__(self, tile_size: int):
-        self.tile_size = tile_size
-        self.image: np.ndarray | None = None
-        self.tiles: list = []
+    def __init__(self) -> None:
+        self.tiles: list[np.ndarray] = []
+        self._index: dict[int, int] = {}
+        self._drawn: list[np.ndarray] = []  # the arrays as render_tile gave them
 
-    def paint(self, base, vis_mask: np.ndarray) -> np.ndarray:
-        grid, ts = base.grid, self.tile_size
-        width, height = grid.width, grid.height
-        mask = highlight_mask(base, vis_mask)
+    def index(self, tile: np.ndarray) -> int:
+        found = self._index.get(id(tile))
+        if found is None:
+            found = self._index[id(tile)] = len(self.tiles)
+            self._drawn.append(tile)
+            self.tiles.append(tile.astype(np.uint8))
+        return found
+
+    def cells(self, grid, agent: tuple[int, int], agent_dir: int, mask, size: int) -> Tiled:
+        """minigrid's `Grid.render` of `grid` (agent at `agent` facing `agent_dir`, `mask` the
+        cells highlighted), as tile indices."""
         render_tile = type(grid).render_tile
-        agent = (int(base.agent_pos[0]), int(base.agent_pos[1]))
-        fresh = self.image is None or self.image.shape != (height * ts, width * ts, 3)
-        if fresh:
-            self.image = np.zeros((height * ts, width * ts, 3), dtype=np.uint8)
-            self.tiles = [None] * (width * height)
-        image, tiles, cells = self.image, self.tiles, grid.grid
-        for j in range(height):
-            for i in range(width):
-                k = j * width + i
-                here = (i, j) == agent
-                tile = render_tile(
-                    cells[k],
-                    agent_dir=base.agent_dir if here else None,
+        objects, width = grid.grid, grid.width
+        cells = [
+            self.index(
+                render_tile(
+                    objects[j * width + i],
+                    agent_dir=agent_dir if (i, j) == agent else None,
                     highlight=bool(mask[i, j]),
-                    tile_size=ts,
+                    tile_size=size,
                 )
-                if tile is not tiles[k]:
-                    image[j * ts : (j + 1) * ts, i * ts : (i + 1) * ts] = tile
-                    tiles[k] = tile
-        return image
+            )
+            for j in range(grid.height)
+            for i in range(width)
+        ]
+        return Tiled(width, grid.height, size, cells)
+
+    def image(self, frame: Tiled) -> np.ndarray:
+        """The frame's pixels, as the page draws them."""
+        s = frame.size
+        out = np.zeros((frame.height * s, frame.width * s, 3), dtype=np.uint8)
+        for k, tile in enumerate(frame.cells):
+            j, i = divmod(k, frame.width)
+            out[j * s : (j + 1) * s, i * s : (i + 1) * s] = self.tiles[tile]
+        return out
 
 
 class MinigridGame:
@@ -185,7 +210,8 @@ class MinigridGame:
         self.env = gym.make(self.env_id, **self.env_kwargs)
         self.base = self.env.unwrapped
         self._key = {key: b.action for b in self.BINDINGS for key in b.keys}
-        self.painter = MapPainter(self.tile_size)
+        self.sheet = TileSheet()
+        self.tiles = self.sheet.tiles
         self.play([])
         self.total = len(reachable_positions(self.env))
         self.play([])
@@ -221,20 +247,19 @@ class MinigridGame:
     def _position(self) -> tuple[int, int]:
         return (int(self.base.agent_pos[0]), int(self.base.agent_pos[1]))
 
-    def frames(self) -> dict[str, bytes]:
-        base = self.base
+    def frames(self) -> dict[str, Tiled]:
+        base, sheet = self.base, self.sheet
         view, vis_mask = base.gen_obs_grid()
         size = base.agent_view_size
+        agent = (int(base.agent_pos[0]), int(base.agent_pos[1]))
         return {
-            "map": png(self.painter.paint(base, vis_mask)),
-            # minigrid's get_pov_render (its body, sharing the view's grid with the map's mask):
-            # pixel for pixel the Simulator's first_person_view() that carrt.bc.dataset trains
-            # on (tests/test_view.py)
-            "view": png(
-                view.render(
-                    8, agent_pos=(size // 2, size - 1), agent_dir=3, highlight_mask=vis_mask
-                )
+            # minigrid's get_frame(highlight=True): the grid with the cells seen highlighted
+            "map": sheet.cells(
+                base.grid, agent, base.agent_dir, highlight_mask(base, vis_mask), self.tile_size
             ),
+            # minigrid's get_pov_render (its body): pixel for pixel the Simulator's
+            # first_person_view() that carrt.bc.dataset trains on (tests/test_view.py)
+            "view": sheet.cells(view, (size // 2, size - 1), 3, vis_mask, 8),
         }
 
     def status(self) -> dict[str, Any]:

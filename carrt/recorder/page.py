@@ -23,7 +23,7 @@ PAGE = r"""<!doctype html>
   figure { margin: 0; background: #fff; padding: 8px; border: 1px solid #ddd; border-radius: 6px; }
   /* as wide as its frame, no wider */
   figcaption { font-size: 12px; color: #555; margin-top: 6px; width: 0; min-width: 100%; }
-  img { image-rendering: pixelated; display: block; }
+  img, canvas { image-rendering: pixelated; display: block; }
   #frame-map { max-height: calc(100vh - 110px); max-width: 42vw; }
   #frame-view, #frame-screen { width: 280px; height: 280px; }
   .side { display: flex; flex-direction: column; gap: 12px; min-width: 300px; max-width: 420px; }
@@ -85,6 +85,8 @@ const $ = (id) => document.getElementById(id);
 let session = null, steps = 0, finished = false, busy = false;
 const queue = [];
 const keymap = new Map();
+const tiles = new Map();  // tile index -> its decoded image
+const drawn = new Map();  // frame id -> the tile indices its canvas shows
 let undoKeys = [];
 window.carrtLatencies = [];
 window.carrtServerMs = [];
@@ -116,8 +118,9 @@ function setup(state) {
   frames.innerHTML = "";
   for (const [id, caption] of state.frames_shown) {
     const figure = document.createElement("figure");
-    const img = document.createElement("img");
-    img.id = "frame-" + id; img.alt = caption;
+    // a tiled frame is a canvas redrawn cell by cell, an image frame an img
+    const img = document.createElement("png" in state.frames[id] ? "img" : "canvas");
+    img.id = "frame-" + id; img.title = caption;
     const cap = document.createElement("figcaption");
     cap.textContent = caption;
     figure.append(img, cap);
@@ -134,13 +137,43 @@ function setup(state) {
   $("legend").innerHTML = rows;
 }
 
+async function decoded(src) {
+  const img = new Image();
+  img.src = src;
+  await img.decode();
+  return img;
+}
+
+function paint(id, frame) {
+  const canvas = $("frame-" + id);
+  const s = frame.size, w = frame.width;
+  let before = drawn.get(id);
+  if (canvas.width !== w * s || canvas.height !== frame.height * s) {
+    canvas.width = w * s; canvas.height = frame.height * s; before = null;
+  }
+  const ctx = canvas.getContext("2d");
+  ctx.imageSmoothingEnabled = false;
+  frame.cells.forEach((tile, k) => {
+    if (before && before[k] === tile) return;
+    ctx.drawImage(tiles.get(tile), (k % w) * s, Math.floor(k / w) * s);
+  });
+  drawn.set(id, frame.cells);
+}
+
 async function show(state) {
   const loads = [];
-  for (const [id, src] of Object.entries(state.frames)) {
-    const img = $("frame-" + id);
-    if (!img) continue;
-    img.src = src;
-    loads.push(img.decode().catch(() => {}));
+  const fresh = Object.entries(state.tiles);
+  const images = await Promise.all(fresh.map(([, src]) => decoded(src)));
+  fresh.forEach(([index, ], n) => tiles.set(Number(index), images[n]));
+  for (const [id, frame] of Object.entries(state.frames)) {
+    if (!$("frame-" + id)) continue;
+    if ("png" in frame) {
+      const img = $("frame-" + id);
+      img.src = frame.png;
+      loads.push(img.decode().catch(() => {}));
+    } else {
+      paint(id, frame);
+    }
   }
   steps = state.steps;
   text("steps", steps);

@@ -21,7 +21,7 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-from carrt.recorder.games import Game, Saved
+from carrt.recorder.games import Game, Saved, Tiled, png
 from carrt.recorder.journal import Journal
 
 MAX_BODY = 4096
@@ -102,6 +102,7 @@ class Recording:
         self.label, self.demos_dir = label, Path(demos_dir)
         self.session: str | None = None
         self.saved: Saved | None = None
+        self.tiles_sent = 0  # the page holds the game's tiles up to here
         game.play(journal.actions)
 
     @property
@@ -128,7 +129,7 @@ class Recording:
                 "Go back to that page (the same browser rejoins it), or start another "
                 "recorder for another recording"
             )
-        return {"session": self.session, **self.state(full=True)}
+        return {"session": self.session, **self.state(full=True, page=True)}
 
     def _check(self, message: dict[str, Any]) -> None:
         if self.saved is not None:
@@ -154,30 +155,52 @@ class Recording:
             raise Conflict(f"the episode has ended ({ended}): undo the last step, or finish")
         self.journal.step(action)  # on disk before the game moves or the page hears of it
         self.game.step(action)
-        return self.state()
+        return self.state(page=True)
 
     def undo(self, message: dict[str, Any]) -> dict[str, Any]:
         if not self.steps:
             raise Conflict("there is no step to undo")
         self.journal.undo()
         self.game.play(self.journal.actions)
-        return self.state()
+        return self.state(page=True)
 
     def finish(self, message: dict[str, Any] | None = None) -> dict[str, Any]:
         if not self.steps:
             raise Conflict("no step was taken yet: a demonstration needs at least one action")
         self.saved = self.game.save(self.journal.actions, self.label, self.demos_dir)
         self.journal.finish(str(self.saved.path))
-        return self.state()
+        return self.state(page=True)
 
     # -- what the page shows ----------------------------------------------------------------------
 
-    def state(self, full: bool = False) -> dict[str, Any]:
+    def frames(self, full: bool, page: bool) -> dict[str, Any]:
+        """The frames as the page takes them, with the tiles it does not hold yet (all of
+        them when `full`); `page`: this goes to the recording's page, which then holds them."""
+        frames: dict[str, Any] = {}
+        for name, frame in self.game.frames().items():
+            if isinstance(frame, Tiled):
+                frames[name] = {
+                    "width": frame.width,
+                    "height": frame.height,
+                    "size": frame.size,
+                    "cells": frame.cells,
+                }
+            else:
+                frames[name] = {"png": data_url(frame)}
+        tiles = getattr(self.game, "tiles", [])
+        first = 0 if full else self.tiles_sent
+        new = {str(i): data_url(png(tiles[i])) for i in range(first, len(tiles))}
+        if page:
+            self.tiles_sent = len(tiles)
+        return {"frames": frames, "tiles": new}
+
+    def state(self, full: bool = False, page: bool = False) -> dict[str, Any]:
+        """What the page shows; `page`: the answer goes to the recording's page."""
         state: dict[str, Any] = {
             "steps": self.steps,
             "ended": self.game.ended(),
             "status": self.game.status(),
-            "frames": {k: data_url(v) for k, v in self.game.frames().items()},
+            **self.frames(full, page),
             "finished": None,
         }
         if self.saved is not None:
