@@ -33,7 +33,7 @@ from carrt import record
 from carrt.demos import DEMO_INSTANCE, load_demo
 from carrt.recorder.cli import run_overrides
 from carrt.recorder.games import MinigridGame, make_game
-from carrt.recorder.journal import Journal, JournalError
+from carrt.recorder.journal import Journal, JournalError, hold
 from carrt.recorder.recording import Recording
 from carrt.recorder.server import build_app
 from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
@@ -342,6 +342,20 @@ def test_bad_input_gets_one_message_and_writes_nothing(
     err = capsys.readouterr().err
     assert message in err, err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_journal_in_use_by_another_recorder_is_refused(tmp_path, capsys):
+    journal = Journal.create(tmp_path / "j.jsonl", {"game": "minigrid", "setup": SETUP})
+    journal.step(FORWARD)
+    held = hold(journal.path)  # as a running recorder holds it
+    try:
+        for flag in ("--resume", "--finish"):
+            assert record.main([flag, str(journal.path)]) == 2
+            assert "in use by another recorder" in capsys.readouterr().err
+    finally:
+        held.release()
+    assert Journal.open(journal.path).actions == [FORWARD]
+    assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no dataset
 
 
 class Server:

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from carrt.recorder.games import make_game
-from carrt.recorder.journal import Journal, JournalError
+from carrt.recorder.journal import Journal, JournalError, hold
 from carrt.recorder.recording import Recording
 from carrt.recorder.server import bind, serve, url
 
@@ -25,6 +25,10 @@ RUN_GROUPS = ("env", "rules")
 
 class UsageError(ValueError):
     pass
+
+
+# the locks of the journals this process writes, kept until it exits
+_HELD: list = []
 
 
 def _parsed(overrides: list[str]) -> list[Any]:
@@ -102,6 +106,11 @@ def open_journal(path: str, overrides: list[str], flag: str) -> tuple[Journal, A
             f"{flag} takes a journal and no overrides (got {' '.join(overrides)}): the journal "
             "holds its recording's settings"
         )
+    if not Path(path).is_file():
+        raise JournalError(
+            f"no journal at {path}: give the .jsonl file the recorder printed when it started"
+        )
+    _HELD.append(hold(path))  # before reading: a journal being written is not read
     journal = Journal.open(path)
     if journal.dropped:
         print(
@@ -110,12 +119,10 @@ def open_journal(path: str, overrides: list[str], flag: str) -> tuple[Journal, A
             file=sys.stderr,
         )
     header = journal.header
-    try:
-        game = make_game(str(header["game"]), dict(header["setup"]))
-        str(header["label"]), str(header["demos_dir"])
-    except KeyError as e:
-        raise JournalError(f"{path}: its header lacks {e}") from None
-    return journal, game
+    missing = [k for k in ("game", "setup", "label", "demos_dir") if k not in header]
+    if missing:
+        raise JournalError(f"{path}: its header lacks {missing}: it is not a recorder's journal")
+    return journal, make_game(str(header["game"]), dict(header["setup"]))
 
 
 def print_saved(recording: Recording) -> None:
@@ -142,6 +149,14 @@ def finish(journal_path: str, overrides: list[str]) -> int:
 
 
 def main(ns, overrides: list[str]) -> int:
+    try:
+        return _main(ns, overrides)
+    finally:  # the journals' locks go with the command (they would with its process)
+        while _HELD:
+            _HELD.pop().release()
+
+
+def _main(ns, overrides: list[str]) -> int:
     try:
         if ns.finish is not None:
             if ns.resume is not None:
@@ -173,6 +188,7 @@ def main(ns, overrides: list[str]) -> int:
             # <label>.jsonl, or <label>-1.jsonl, ...: short to type for --resume
             where = Path(header["demos_dir"]) / "journals"
             journal = Journal.create_unique(where, header["label"], header)
+            _HELD.append(hold(journal.path))
     except (UsageError, JournalError, ValueError) as e:
         print(f"carrt.record: {e}", file=sys.stderr)
         return EXIT_USAGE

@@ -22,7 +22,7 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from carrt.state import ACTION_NAMES, DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
+from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,8 @@ def png(image: np.ndarray) -> bytes:
     from PIL import Image  # matplotlib's own dependency
 
     buffer = io.BytesIO()
-    # the fastest zlib level: these frames are small and flat, and a key press waits for them
+    # the fastest zlib level: tiles and frames are small and flat, and a key press may wait for
+    # one
     Image.fromarray(np.ascontiguousarray(image)).save(buffer, "PNG", compress_level=1)
     return buffer.getvalue()
 
@@ -213,8 +214,8 @@ class MinigridGame:
         self.sheet = TileSheet()
         self.tiles = self.sheet.tiles
         self.play([])
+        # from the start state, on a copy of the env (carrt.reach): the map's reachable total
         self.total = len(reachable_positions(self.env))
-        self.play([])
 
     def title(self) -> str:
         return f"{self.env_id}, instance {self.instance}"
@@ -239,7 +240,6 @@ class MinigridGame:
         self.found.add(self._position())
         if terminated or truncated:
             self._ended = "it terminated" if terminated else "max_steps reached"
-        self.last = ACTION_NAMES[int(action)]
 
     def ended(self) -> str | None:
         return self._ended

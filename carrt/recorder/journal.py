@@ -25,12 +25,29 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from filelock import FileLock, Timeout
+
 FORMAT = "carrt.record.journal/1"
 SUFFIX = ".jsonl"
 
 
 class JournalError(ValueError):
     """A journal that cannot be read or continued: the message names the file and the line."""
+
+
+def hold(path: str | os.PathLike) -> FileLock:
+    """Make this process the journal's only writer while it keeps the lock returned (a second
+    recorder on the same journal is refused). The lock is the OS's, on `<journal>.lock`: a
+    killed process holds it no longer."""
+    lock = FileLock(str(path) + ".lock", timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise JournalError(
+            f"{path} is in use by another recorder: stop that one first (or finish the "
+            "recording on its page)"
+        ) from None
+    return lock
 
 
 def _fsync_dir(path: Path) -> None:

@@ -87,7 +87,6 @@ const queue = [];
 const keymap = new Map();
 const tiles = new Map();  // tile index -> its decoded image
 const drawn = new Map();  // frame id -> the tile indices its canvas shows
-let undoKeys = [];
 window.carrtLatencies = [];
 window.carrtServerMs = [];
 window.carrtSteps = -1;
@@ -132,7 +131,6 @@ function setup(state) {
     for (const k of b.keys) keymap.set(k, b);
     rows += `<tr><td>${kbd([b.label])}</td><td>${b.what}</td></tr>`;
   }
-  undoKeys = state.page_keys.undo;
   rows += `<tr><td>${kbd(["Backspace", "Ctrl+Z"])}</td><td>undo the last step</td></tr>`;
   $("legend").innerHTML = rows;
 }

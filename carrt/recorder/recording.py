@@ -32,7 +32,6 @@ MESSAGES: dict[str, dict[str, tuple[type, ...]]] = {
     "undo": {"session": (str,), "step": (int,)},
     "finish": {"session": (str,), "step": (int,)},
 }
-PAGE_KEYS = {"undo": ["Backspace", "ctrl+z"]}
 
 
 class Refused(Exception):
@@ -218,6 +217,5 @@ class Recording:
                     {"keys": list(b.keys), "label": b.label, "what": b.what}
                     for b in self.game.bindings()
                 ],
-                page_keys=PAGE_KEYS,
             )
         return state
