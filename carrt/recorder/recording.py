@@ -125,8 +125,9 @@ class Recording:
         elif session != self.session:
             raise Conflict(
                 "this server already records for another page: one recording per server. "
-                "Go back to that page (the same browser rejoins it), or start another "
-                "recorder for another recording"
+                "Go back to that page (the same browser rejoins it), or stop this recorder "
+                "(Ctrl-C in its terminal) and continue in this browser with `python -m "
+                f"carrt.record --resume {self.journal.path}`"
             )
         return {"session": self.session, **self.state(full=True, page=True)}
 
