@@ -73,6 +73,15 @@ def test_save_load_round_trip(tmp_path):
     assert "person" in meta["description"] and meta["total_steps"] == 4
 
 
+def test_a_relative_path_is_saved_where_it_points(tmp_path, monkeypatch):
+    # the keyboard recorder's default is relative (outputs/demos/...)
+    monkeypatch.chdir(tmp_path)
+    path = save_demo(SHORT, Path("outputs") / "demos" / "short")
+    assert path == tmp_path / "outputs" / "demos" / "short"
+    assert (path / "data" / MAIN_FILE).is_file()
+    assert load_demo(str(path), env_id=SHORT.env_id, instance=SHORT.instance).actions == SHORT.actions
+
+
 def test_dataset_is_plain_minari(tmp_path, monkeypatch):
     import minari
 

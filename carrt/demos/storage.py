@@ -193,7 +193,8 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     if demo.source not in SOURCES:
         raise ValueError(f"demo.source={demo.source!r} is not valid: valid sources are {SOURCES}")
     integer("demo.instance", demo.instance)
-    path = Path(path).expanduser()
+    # absolute: Minari joins a relative root onto itself
+    path = Path(path).expanduser().resolve()
     if path.exists() and not overwrite:
         raise FileExistsError(
             f"{path} already exists; a demonstration is never overwritten silently: choose "
