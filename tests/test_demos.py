@@ -79,7 +79,9 @@ def test_a_relative_path_is_saved_where_it_points(tmp_path, monkeypatch):
     path = save_demo(SHORT, Path("outputs") / "demos" / "short")
     assert path == tmp_path / "outputs" / "demos" / "short"
     assert (path / "data" / MAIN_FILE).is_file()
-    assert load_demo(str(path), env_id=SHORT.env_id, instance=SHORT.instance).actions == SHORT.actions
+    assert (
+        load_demo(str(path), env_id=SHORT.env_id, instance=SHORT.instance).actions == SHORT.actions
+    )
 
 
 def test_dataset_is_plain_minari(tmp_path, monkeypatch):
