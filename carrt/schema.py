@@ -126,6 +126,16 @@ class _GoExploreSettings(_PlannerConfig):
     door_weight: float = MISSING
     reset_on_update: bool = MISSING
     doors: str = MISSING  # none | adjacent | all
+    # the reference code's rules (conf/planner/go_explore_ref_*.yaml); the defaults are carrt's
+    vertical_weight: float | None = None  # null: neighbour_weight on both axes
+    high_score_weight: float = 0.0
+    low_score_weight: float = 0.0
+    counting: str = "carrt"  # carrt | reference
+    score: str = "progress"  # progress | reward
+    batch: int = 1
+    level_in_cell: bool = False
+    cell: str = "domain"  # domain | frame
+    done_cell: bool = False
 
 
 @dataclass

@@ -79,6 +79,21 @@ def _nonnegative(name: str, value: float) -> float:
 
 
 DOOR_MODES = ("none", "adjacent", "all")
+CELL_MODES = ("domain", "frame")
+COUNTINGS = ("carrt", "reference")
+SCORES = ("progress", "reward")
+
+
+def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
+    if value not in valid:
+        raise ValueError(f"{name}={value!r} is not valid: valid values are {list(valid)}")
+    return value
+
+
+def _no_reward(codes: tuple[int, ...]) -> int:
+    """The reward a state was reached with (`score: reward`): minigrid pays only on the step
+    that ends the episode, so every state the archive keeps was reached with 0."""
+    return 0
 
 
 class CellAbstraction:
@@ -95,9 +110,11 @@ class CellAbstraction:
     as a level of Montezuma's is: the locks opened (a MultiLockDoor's, or a locked door's).
     """
 
-    def __init__(self, problem: Problem, doors: str = "all"):
-        if doors not in DOOR_MODES:
-            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
+    def __init__(
+        self, problem: Problem, doors: str = "all", cell: str = "domain", level: bool = False
+    ):
+        _choice("doors", doors, DOOR_MODES)
+        _choice("cell", cell, CELL_MODES)
         sim = problem.sim
         codes = problem.start[3]
         width = sim.env.width
@@ -107,7 +124,9 @@ class CellAbstraction:
             i: (isinstance(sim.objects[i], MultiLockDoor), _locks(codes[i])) for i in every_door
         }
         self.mode = doors
-        self._every = every_door if doors == "all" else ()
+        self.frame = cell == "frame"  # the context is every object's code (`GoExplore.cell`)
+        self.with_level = bool(level)  # the context ends with the level (`level_in_cell`)
+        self._every = every_door if doors == "all" or self.frame else ()
         self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
         self._scores: dict[tuple[int, ...], tuple[int, int]] = {}  # per codes: (score, level)
         self._start = codes
@@ -140,10 +159,32 @@ class CellAbstraction:
             for i, code in enumerate(codes):
                 if code >> STATE_BITS == LOC_CARRIED:
                     carried = i
-            held = self._every if self.mode == "all" else self._adjacent.get((x, y), ())
-            known = (tuple(codes[i] for i in held), carried)
+            if self.frame:
+                known = (codes, carried)
+            else:
+                held = self._every if self.mode == "all" else self._adjacent.get((x, y), ())
+                known = (tuple(codes[i] for i in held), carried)
+            if self.with_level:
+                known = known + (self._score_level(codes)[1],)
             self._known[key] = known
         return known
+
+    def objects(self, codes: tuple[int, ...], x: int = -1, y: int = -1) -> int:
+        """How many objects the context of a state of these codes on (x, y) holds, the order of
+        the reference selector's score term (`randselectors.py` `convert_score`, the number of
+        keys a Montezuma cell holds): 1 for an object carried, and per door the cell holds 1 if
+        open and 1 per lock opened."""
+        count = int(any(code >> STATE_BITS == LOC_CARRIED for code in codes))
+        held = self._every if self._every else self._adjacent.get((x, y), ())
+        for i in held:
+            multilock, start_locks = self._doors[i]
+            code = codes[i]
+            state = code & STATE_MASK
+            if multilock:
+                count += start_locks - _locks(code) + (not state & 1)
+            else:
+                count += int(state == 0) + int(self._start[i] & STATE_MASK == 2 and state != 2)
+        return count
 
     def doors_next_to(self, x: int, y: int) -> tuple[tuple[int, int], ...]:
         """The positions of the doors one step from (x, y)."""
@@ -208,13 +249,19 @@ class ArchiveWeights:
     def __init__(self, planner: GoExplore):
         (self._ws, self._ps), (self._wc, self._pc), (self._wn, self._pn) = planner.counts
         self._nw, self._dw = planner.neighbour_weight, planner.door_weight
+        self._vw = planner.vertical_weight  # None: the vertical neighbours weigh _nw too
+        self._hs, self._ls = planner.high_score_weight, planner.low_score_weight
         self._lw = planner.low_level_weight
-        # per entry: its counts, its neighbours missing, its doors not passed, its level
+        # per entry: its counts, its neighbours missing (of them, the vertical ones), its doors
+        # not passed, whether no cell of its position holds more (fewer) objects, its level
         self.seen: list[int] = []
         self.chosen: list[int] = []
         self.since_new: list[int] = []
         self.missing: list[int] = []
+        self.missing_vertical: list[int] = []
         self.doors: list[int] = []
+        self.no_higher: list[int] = []
+        self.no_lower: list[int] = []
         self.level: list[int] = []
         self.best = 0  # the best level in the archive
         # per count k: w / (k + 1)^p of each count term; per level below the best: lw^k
@@ -244,7 +291,16 @@ class ArchiveWeights:
                 np.concatenate([a, np.zeros_like(a)])
                 for a in (self._base, self._factor, self._live)
             )
-        for counts in (self.seen, self.chosen, self.since_new, self.missing, self.doors):
+        for counts in (
+            self.seen,
+            self.chosen,
+            self.since_new,
+            self.missing,
+            self.missing_vertical,
+            self.doors,
+            self.no_higher,
+            self.no_lower,
+        ):
             counts.append(0)
         self.level.append(level)
         self._live[entry] = 0.0 if terminal else 1.0
@@ -283,15 +339,20 @@ class ArchiveWeights:
             self.doors,
         )
         nw, dw, table, base = self._nw, self._dw, self._table, self._base
+        vw, vertical = self._vw, self.missing_vertical
+        hs, ls, no_higher, no_lower = self._hs, self._ls, self.no_higher, self.no_lower
+        scored = hs != 0.0 or ls != 0.0
         for e in self._dirty:
             # `GoExplore.weights`' sum, in its order
-            base[e] = (
-                table(0, seen[e])
-                + table(1, chosen[e])
-                + table(2, since_new[e])
-                + nw * missing[e]
-                + dw * doors[e]
-            )
+            if vw is None:
+                neighbours = nw * missing[e]
+            else:
+                neighbours = nw * (missing[e] - vertical[e]) + vw * vertical[e]
+            w = table(0, seen[e]) + table(1, chosen[e]) + table(2, since_new[e]) + neighbours
+            w = w + dw * doors[e]
+            if scored:
+                w = w + hs * no_higher[e] + ls * no_lower[e]
+            base[e] = w
         self._dirty.clear()
         n = len(seen)
         weights = base[:n] if self._lw == 1.0 else base[:n] * self._factor[:n]
@@ -323,6 +384,15 @@ class GoExplore:
         door_weight: float = 0.0,
         doors: str = "none",
         name: str = "go_explore",
+        vertical_weight: float | None = None,
+        high_score_weight: float = 0.0,
+        low_score_weight: float = 0.0,
+        counting: str = "carrt",
+        score: str = "progress",
+        batch: int = 1,
+        level_in_cell: bool = False,
+        cell: str = "domain",
+        done_cell: bool = False,
         *,
         prior: Prior | None = None,
         seeder: Any = None,
@@ -350,9 +420,18 @@ class GoExplore:
         self.reset_on_update = bool(reset_on_update)
         self.low_level_weight = _nonnegative("low_level_weight", low_level_weight)
         self.door_weight = _nonnegative("door_weight", door_weight)
-        if doors not in DOOR_MODES:
-            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
-        self.doors = doors
+        self.doors = _choice("doors", doors, DOOR_MODES)
+        self.vertical_weight = (
+            None if vertical_weight is None else _nonnegative("vertical_weight", vertical_weight)
+        )
+        self.high_score_weight = _nonnegative("high_score_weight", high_score_weight)
+        self.low_score_weight = _nonnegative("low_score_weight", low_score_weight)
+        self.counting = _choice("counting", counting, COUNTINGS)
+        self.score = _choice("score", score, SCORES)
+        self.batch = integer("batch", batch, minimum=1)
+        self.level_in_cell = bool(level_in_cell)
+        self.cell = _choice("cell", cell, CELL_MODES)
+        self.done_cell = bool(done_cell)
         self.name = name
         self.seeder = seeder
 
@@ -364,18 +443,30 @@ class GoExplore:
         missing: np.ndarray,
         level: np.ndarray | None = None,
         doors: np.ndarray | float = 0.0,
+        vertical: np.ndarray | float = 0.0,
+        no_higher: np.ndarray | float = 0.0,
+        no_lower: np.ndarray | float = 0.0,
     ):
-        """The cells' selection weights from their counts, their missing neighbours and the
-        doors next to them not yet passed (`doors`), times `low_level_weight` per level their
-        state lies below the best."""
+        """The cells' selection weights from their counts, their missing neighbours (`missing`,
+        of which `vertical` are above or below), the doors next to them not yet passed
+        (`doors`) and whether no cell of their position holds more objects (`no_higher`, 0 or
+        1) or fewer (`no_lower`), times `low_level_weight` per level their state lies below the
+        best."""
         (ws, ps), (wc, pc), (wn, pn) = self.counts
+        if self.vertical_weight is None:
+            neighbours = self.neighbour_weight * missing
+        else:
+            neighbours = (
+                self.neighbour_weight * (missing - vertical) + self.vertical_weight * vertical
+            )
         weights = (
-            ws / (seen + 1.0) ** ps
-            + wc / (chosen + 1.0) ** pc
-            + wn / (since_new + 1.0) ** pn
-            + self.neighbour_weight * missing
-            + self.door_weight * doors
-        )
+            ws / (seen + 1.0) ** ps + wc / (chosen + 1.0) ** pc + wn / (since_new + 1.0) ** pn
+        ) + neighbours
+        weights = weights + self.door_weight * doors
+        if self.high_score_weight != 0.0 or self.low_score_weight != 0.0:
+            weights = (
+                weights + self.high_score_weight * no_higher + self.low_score_weight * no_lower
+            )
         if level is not None and self.low_level_weight != 1.0:
             weights = weights * self.low_level_weight ** (level.max() - level)
         return weights
@@ -394,8 +485,11 @@ class GoExplore:
         steps_before = sim.steps
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
-        cells = CellAbstraction(problem, self.doors)
-        context, score_of, level_of = cells.context, cells.score, cells.level
+        cells = CellAbstraction(problem, self.doors, self.cell, self.level_in_cell)
+        context, level_of = cells.context, cells.level
+        score_of = cells.score if self.score == "progress" else _no_reward
+        reference = self.counting == "reference"
+        reset_now = self.reset_on_update and not reference  # carrt's: at the replacement
         trace = Trace()  # every archived state's parent and the actions from it
 
         root = problem.start
@@ -417,6 +511,12 @@ class GoExplore:
         selection = ArchiveWeights(self)
         seen, chosen, since_new = selection.seen, selection.chosen, selection.since_new
         missing, doors_ahead, touch = selection.missing, selection.doors, selection.touch
+        missing_vertical = selection.missing_vertical
+        # the score term's: per position (and level, where the cell holds it), its entries and
+        # the objects each one's cell holds
+        scored = self.high_score_weight != 0.0 or self.low_score_weight != 0.0
+        no_higher, no_lower = selection.no_higher, selection.no_lower
+        by_position: dict[tuple, list[tuple[int, int]]] = {}
         added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
         on_position: dict[tuple[int, int], list[int]] = {}  # per position its entries
         visited = found.seen
@@ -431,17 +531,32 @@ class GoExplore:
             x, y, ctx = cell
             codes = state[3]
             added_codes.append(codes)
-            absent = 0
+            absent = absent_vertical = 0
             # a neighbour is the cell the same codes make on the next position (with `adjacent`
-            # its context holds that position's own doors)
-            for nx, ny in _neighbours(x, y):
+            # its context holds that position's own doors); the last two are above and below
+            for k, (nx, ny) in enumerate(_neighbours(x, y)):
                 neighbour = archive.get((nx, ny, context(codes, nx, ny)))
                 if neighbour is None:
                     absent += 1
+                    absent_vertical += k >= 2
                 elif context(added_codes[neighbour], x, y) == ctx:
                     missing[neighbour] -= 1  # the cell it counted as missing, now found
+                    missing_vertical[neighbour] -= k >= 2
                     touch(neighbour)
             missing[entry] = absent
+            missing_vertical[entry] = absent_vertical
+            if scored:
+                # the reference's score term (randselectors.py, get_pos_weight): whether no
+                # cell of the same position (and level) holds more objects, or fewer
+                key = (x, y, ctx[-1]) if self.level_in_cell else (x, y)
+                group = by_position.setdefault(key, [])
+                group.append((entry, cells.objects(codes, x, y)))
+                for e, count in group:
+                    higher = int(not any(other > count for _, other in group))
+                    lower = int(not any(other < count for _, other in group))
+                    if higher != no_higher[e] or lower != no_lower[e] or e == entry:
+                        no_higher[e], no_lower[e] = higher, lower
+                        touch(e)
             doors_ahead[entry] = sum(door not in visited for door in cells.doors_next_to(x, y))
             on_position.setdefault((x, y), []).append(entry)
 
@@ -460,7 +575,7 @@ class GoExplore:
             selection.relevel(known, level_of(state[3]))
             nodes[known] = node
             lengths[known] = length
-            if self.reset_on_update:
+            if reset_now:
                 seen[known] = chosen[known] = since_new[known] = 0
                 touch(known)
 
@@ -513,74 +628,125 @@ class GoExplore:
             done = stop_at_saturation and found.saturated
         else:  # (a crash while seeding may have been the last bug: the monitor knows)
             done = stop_at_saturation and monitor.done
+        batch, done_cell, draws = self.batch, self.done_cell, 1 + 2 * explore_steps
+        # the DONE cell's (done_cell): the best score and length a state that ended the game
+        # was reached with (never chosen: it only decides whether an end counts as improved)
+        done_score, done_length = -1, budget + 1
         while not done and iteration < budget:
-            # select a cell, with probability proportional to its weight
+            # select `batch` cells, each with probability proportional to its weight (the
+            # weights of the archive as the batch starts, as the reference's choose_cell draws
+            # them), and take their states as they are now: each is explored from that state
             n = len(states)
             cum = selection.cumulative()
-            u = rng.random(1 + 2 * explore_steps).tolist()
-            entry = min(int(np.searchsorted(cum, u[0] * cum[-1], "right")), n - 1)
-            chosen[entry] += 1
-            since_new[entry] += 1
-            touch(entry)
-            episodes += 1
-            # return: restore its state (free)
-            start_state, start_node, start_length = states[entry], nodes[entry], lengths[entry]
-            sim.restore(start_state)
-            # explore from it
-            actions: list[int] = []
-            action = -1
-            found_new = False
-            state = start_state  # where the sim stands: the prior is asked there
-            for k in range(explore_steps):
-                if iteration >= budget:
+            us = rng.random(batch * draws).tolist()
+            picks = []
+            for b in range(batch):
+                entry = min(int(np.searchsorted(cum, us[b * draws] * cum[-1], "right")), n - 1)
+                picks.append((entry, states[entry], nodes[entry], lengths[entry], b * draws))
+            to_reset: set[int] = set()  # the reference's cells_to_reset (reset_on_update)
+            for entry, start_state, start_node, start_length, at in picks:
+                if done or iteration >= budget:
                     break
-                iteration += 1
-                if action < 0 or u[1 + 2 * k] >= repeat_prob:
-                    action = draw(None, state, iteration, u[2 + 2 * k])
-                actions.append(action)
-                try:
-                    terminal = sim.step(action)
-                except GameCrash:  # a planted crash: record it, end the episode
-                    if monitor is None:
-                        raise
-                    crash = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
-                    if monitor.crashed(iteration, crash) and stop_at_saturation:
-                        done = True
-                    break
-                state = sim.snapshot()
-                cell = (state[0], state[1], context(state[3], state[0], state[1]))
-                known = archive.get(cell)
-                length = start_length + k + 1
-                if known is None:  # a new cell joins the archive
-                    node = trace.add(start_node, tuple(actions))
-                    add(cell, state, node, length, terminal)
-                    found_new = True
-                    new_cells += 1
-                    where = (state[0], state[1])
-                    if where not in visited and where in cells.door_positions:
-                        passed(where)
-                    if found.record(where, iteration) and stop_saturated:
-                        done = True
+                chosen[entry] += 1
+                since_new[entry] += 1
+                touch(entry)
+                episodes += 1
+                seen_now = {entry}  # the reference's: the cells this exploration has seen
+                if reference:
+                    seen[entry] += 1
+                # return: restore its state (free)
+                sim.restore(start_state)
+                # explore from it
+                actions: list[int] = []
+                action = -1
+                found_new = False
+                state = start_state  # where the sim stands: the prior is asked there
+                for k in range(explore_steps):
+                    if iteration >= budget:
                         break
-                else:
-                    seen[known] += 1
+                    iteration += 1
+                    if action < 0 or us[at + 1 + 2 * k] >= repeat_prob:
+                        action = draw(None, state, iteration, us[at + 2 + 2 * k])
+                    actions.append(action)
+                    try:
+                        terminal = sim.step(action)
+                    except GameCrash:  # a planted crash: record it, end the episode
+                        if monitor is None:
+                            raise
+                        crash = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
+                        if monitor.crashed(iteration, crash) and stop_at_saturation:
+                            done = True
+                        break
+                    state = sim.snapshot()
+                    length = start_length + k + 1
+                    if terminal and done_cell:
+                        # every end is the one DONE cell (the reference's), never chosen
+                        score = score_of(state[3])
+                        if better(score, length, done_score, done_length):
+                            done_score, done_length = score, length
+                            if reference:
+                                since_new[entry] = 0
+                        where = (state[0], state[1])
+                        if where not in visited and where in cells.door_positions:
+                            passed(where)
+                        if found.record(where, iteration) and stop_saturated:
+                            done = True
+                            break
+                    else:
+                        cell = (state[0], state[1], context(state[3], state[0], state[1]))
+                        known = archive.get(cell)
+                        if known is None:  # a new cell joins the archive
+                            node = trace.add(start_node, tuple(actions))
+                            add(cell, state, node, length, terminal)
+                            found_new = True
+                            new_cells += 1
+                            if reference:  # seen once, now; its counts reset after the batch
+                                known = archive[cell]
+                                seen[known] = 1
+                                seen_now.add(known)
+                                to_reset.add(known)
+                                since_new[entry] = 0
+                            where = (state[0], state[1])
+                            if where not in visited and where in cells.door_positions:
+                                passed(where)
+                            if found.record(where, iteration) and stop_saturated:
+                                done = True
+                                break
+                        else:
+                            if not reference:
+                                seen[known] += 1
+                                touch(known)
+                            elif known not in seen_now:  # once per exploration
+                                seen_now.add(known)
+                                seen[known] += 1
+                                touch(known)
+                            score = score_of(state[3])
+                            if not terminal and better(
+                                score, length, state_scores[known], lengths[known]
+                            ):
+                                # a better trajectory to a known cell replaces its state
+                                node = trace.add(start_node, tuple(actions))
+                                replace(known, state, score, node, length)
+                                if reference:
+                                    to_reset.add(known)
+                                    since_new[entry] = 0
+                    if monitor is not None:
+                        now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
+                        if monitor.check(state, iteration, now) and stop_at_saturation:
+                            done = True
+                            break
+                    if terminal:
+                        break
+                if found_new:
+                    since_new[entry] = 0  # (touched already, when it was chosen)
+                if progress is not None and episodes % 256 == 0:
+                    progress(iteration, len(found))
+            if reference and self.reset_on_update:
+                # the reference's --reset_cell_on_update: every cell a batch added or improved
+                # starts its counts again once the batch is processed (goexplore.py)
+                for known in to_reset:
+                    seen[known] = chosen[known] = since_new[known] = 0
                     touch(known)
-                    score = score_of(state[3])
-                    if not terminal and better(score, length, state_scores[known], lengths[known]):
-                        # a better trajectory to a known cell replaces its state
-                        node = trace.add(start_node, tuple(actions))
-                        replace(known, state, score, node, length)
-                if monitor is not None:
-                    now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
-                    if monitor.check(state, iteration, now) and stop_at_saturation:
-                        done = True
-                        break
-                if terminal:
-                    break
-            if found_new:
-                since_new[entry] = 0  # (touched already, when it was chosen)
-            if progress is not None and episodes % 256 == 0:
-                progress(iteration, len(found))
         if progress is not None:
             progress(iteration, len(found))
         # the nested functions' shared closure, a cycle once compiled: as Frontier.explore does
