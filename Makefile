@@ -72,7 +72,7 @@ SCALE ?= full
 # weights' sensitivity and the policies' training seeds (experiments/figure/<name>.yaml each)
 FIGURES := dual_hallway sideways distractors distractors_obstacles cascading_lock_door \
   paper_protocol paper_protocol_hs ablation ablation_smoothed_rollouts ablation_duplicates \
-  sensitivity policies go_explore_published
+  sensitivity policies go_explore_no_door_bonus go_explore_ref
 # the stock minigrid envs (experiments/figure/stock.yaml), at a budget of their own
 STOCK := stock
 STOCK_BUDGET_full := 5000

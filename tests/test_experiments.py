@@ -58,7 +58,15 @@ def test_every_other_experiment_names_its_variant_and_lands_apart(experiment):
     the figures' (their `variant`), and a swept choice the run dir would not otherwise name
     (weights, bc.seed) is in its subdir."""
     cfg = make_cfg(f"+figure={experiment}", "scale=smoke", return_hydra_config=True)
-    assert cfg.figure == experiment and cfg.variant != ""
+    if cfg.variant == "":
+        # planners of their own (go_explore_ref: the reference scripts' presets), which no
+        # paper figure sweeps, so that their runs cannot mix with the figures' either
+        figures = " ".join(
+            (ROOT / "experiments" / "figure" / f"{f}.yaml").read_text() for f in FIGURES
+        )
+        own = cfg.hydra.sweeper.params.planner.split(",")
+        assert own and not any(p in figures for p in own), own
+    assert cfg.figure == experiment
     assert cfg.hydra.sweep.dir == f"outputs/experiments/smoke/{experiment}"
     params = cfg.hydra.sweeper.params
     text = (ROOT / "experiments" / "figure" / f"{experiment}.yaml").read_text()

@@ -190,9 +190,10 @@ def test_a_states_score_counts_doors_opened_locks_opened_and_an_object_carried()
     assert (dx, dy) in plain.doors_next_to(dx, dy - 1) and not plain.doors_next_to(dx, dy - 3)
 
 
-def test_the_door_bonus_makes_go_explore_pass_the_doors_the_published_selector_misses():
-    """On Distractors the doors in the middle wall lead nowhere: the published selector cannot
-    tell their positions from walls, door_weight can (calibration instances, not a sweep's)."""
+def test_the_door_bonus_makes_go_explore_pass_the_doors_the_neighbour_term_alone_misses():
+    """On Distractors the doors in the middle wall lead nowhere: carrt's variant without its
+    door weight cannot tell their positions from walls, door_weight can (calibration instances,
+    not a sweep's)."""
     plain = with_door = 0
     for instance in range(3000, 3010):
         problem = Problem.make("CARRT/DualHallwayDistractors-v0", instance)
@@ -322,6 +323,9 @@ def test_the_stock_figure_sweeps_every_planner_over_eight_stock_envs():
         "weighted_rrt",
         "ca_rrt",
         "go_explore",
+        "go_explore_ref_montezuma",
+        "go_explore_ref_pitfall",
+        "go_explore_ref_downscaled",
         "ca_go_explore",
         "frontier",
         "ca_frontier",

@@ -273,3 +273,113 @@ def test_bad_reference_options_are_named():
         GoExplore(batch=0)
     with pytest.raises(ValueError, match="vertical_weight"):
         GoExplore(vertical_weight=-1)
+
+
+# -- the labels: a row says which Go-Explore it is -----------------------------------------
+
+# What a label may call "published": only a planner whose config is a reference script's
+PUBLISHED_WORD = "published"
+
+
+def reference_backed(line: str) -> bool:
+    """Whether a line saying "published" names a preset whose config cites a reference script
+    (conf/planner/go_explore_ref_*.yaml, each a phase1_*.sh of uber-research/go-explore)."""
+    for name in PRESETS:
+        if name in line:
+            text = (ROOT / "conf" / "planner" / f"{name}.yaml").read_text()
+            return "uber-research/go-explore" in text and "robustified/phase1_" in text
+    return False
+
+
+def test_the_report_puts_the_presets_beside_carrts_variant_and_calls_nothing_else_published(
+    tmp_path, monkeypatch
+):
+    """On hand-made runs of every Go-Explore on one map (carrt's variant, without its door
+    weight, the three presets, the oracle): the explorers section and summary.md name each by
+    its preset or as carrt's variant, the presets right after it, and no line calls a run
+    published unless it names a preset whose config is a reference script's."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_aggregate import make_run
+
+    from carrt.analysis import report, summary, tables
+
+    monkeypatch.chdir(tmp_path)
+    runs = Path("runs")
+    planners = ["go_explore", *PRESETS]
+    for k, planner in enumerate(planners):
+        for seed in range(3):
+            make_run(runs / "a", "dual_hallway", planner, seed, [0, 200 + 100 * k, 300 + 100 * k])
+    for seed in range(3):
+        hash_ = f"door_weight=0-{seed}"
+        make_run(
+            runs / "b", "dual_hallway", "go_explore", seed, [0, 500, 900], variant="door_weight=0",
+            config_hash=hash_,
+        )  # fmt: skip
+    make_run(runs / "a", "dual_hallway", "oracle", 0, [0, 10, 20])
+    agg = tables.aggregate([runs], grid=21)
+    summary.write(agg, Path("agg"), "python -m carrt.aggregate runs")
+    every = tables.read_csv(Path("agg") / tables.SUMMARY_CSV)
+    section = report.explorers_table(every)
+    rows = [line.split(" | ")[0].lstrip("| ") for line in section if line.startswith("| ")]
+    assert rows[2:] == [  # (after the header and its rule)
+        "go_explore [door_weight=0]",
+        "go_explore",
+        *PRESETS,
+        "oracle",
+    ]
+    summary_md = (Path("agg") / "summary.md").read_text()
+    for name in PRESETS:
+        assert f"| {name} |" in summary_md
+    text = "\n".join(section) + summary_md
+    said = [line for line in text.splitlines() if PUBLISHED_WORD in line.lower()]
+    assert all(reference_backed(line) for line in said), said
+
+
+def test_no_readme_line_calls_a_go_explore_published_that_no_reference_script_backs():
+    lines = (ROOT / "README.md").read_text().splitlines()
+    said = [
+        line
+        for line in lines
+        if PUBLISHED_WORD in line.lower() and ("go_explore" in line or "Go-Explore" in line)
+    ]
+    assert all(reference_backed(line) for line in said), said
+    # and the check itself: a line of carrt's variant called published fails it
+    assert not reference_backed("`go_explore [door_weight=0]`: the published selector")
+
+
+def test_the_reward_along_a_path_pays_each_door_and_object_once_and_never_drops():
+    """`score: reward` (the reference's score is the reward accumulated along the path,
+    goexplore.py 978): a door opened pays 1, closing it takes nothing back, opening it again pays
+    nothing more; an object picked up pays 1, dropping it takes nothing back."""
+    from carrt.planners.go_explore import CellAbstraction
+    from carrt.state import LOC_CARRIED, STATE_BITS
+
+    dual = Problem.make("CARRT/DualHallway-v0", 0)
+    cells = CellAbstraction(dual, "none")
+    start = dual.start[3]
+    door = CellAbstraction(dual, "all").doors[0]
+    opened = list(start)
+    opened[door] = start[door] >> STATE_BITS << STATE_BITS  # state 0: open
+    opened = tuple(opened)
+    assert cells.events(start) == 0 and cells.own_reward(start) == 0
+    path = cells.events(start) | cells.events(opened)
+    assert cells.reward(path, opened) == 1
+    path |= cells.events(start)  # closed again
+    assert cells.reward(path, start) == 1  # the state's progress is 0 again, the reward is not
+    assert cells.score(start) == 0
+    path |= cells.events(opened)  # opened again
+    assert cells.reward(path, opened) == 1
+    # a key picked up: 1, dropping it takes nothing back; and the objects a cell holds (the
+    # score term's order) count it while it is carried
+    cascade = Problem.make("CARRT/CascadingLockDoor-v0", 0)
+    cells = CellAbstraction(cascade, "none")
+    start = cascade.start[3]
+    key = next(i for i, obj in enumerate(cascade.sim.objects) if obj.can_pickup())
+    carried = list(start)
+    carried[key] = LOC_CARRIED << STATE_BITS
+    carried = tuple(carried)
+    path = cells.events(carried)
+    assert cells.reward(path, carried) == 1 and cells.reward(path | cells.events(start), start) == 1
+    assert cells.objects(carried, 1, 1) == 1 and cells.objects(start, 1, 1) == 0

@@ -35,6 +35,7 @@ from carrt.analysis.tables import (
     BASELINE,
     COMPARISONS_CSV,
     EXPLORERS_CSV,
+    GO_EXPLORE_REFERENCE,
     METHOD,
     SUMMARY_CSV,
     read_csv,
@@ -186,6 +187,7 @@ EXPLORERS = (
     "weighted_rrt",
     "go_explore [door_weight=0]",
     "go_explore",
+    *GO_EXPLORE_REFERENCE,
     "frontier",
     "ca_rrt",
     "ca_go_explore",
@@ -195,8 +197,9 @@ EXPLORERS = (
 
 
 def explorers_table(every: pd.DataFrame) -> list[str]:
-    """Per paper map and planner (with the published Go-Explore selector beside ours): the share
-    saturated, the median saturation iteration and its ratio to the oracle's (issue #13)."""
+    """Per paper map and planner (carrt's Go-Explore variant beside the reference scripts'
+    presets): the share saturated, the median saturation iteration and its ratio to the
+    oracle's (issues #13, #29)."""
     shown = [p for p in EXPLORERS if (every.planner == p).any()]
     envs = [env for env in ORDER if (every.env == env).any()]
     if not shown or not envs:

@@ -46,12 +46,20 @@ METHOD = "ca_rrt"
 BASELINE = "weighted_rrt"
 # Paper order first (Figures 3-5, then the extra baselines); planners and envs not listed follow
 # in alphabetical order.
+# Go-Explore as its authors ran it: the presets of the reference code's phase-1 scripts
+# (conf/planner/go_explore_ref_*.yaml), shown beside carrt's variant `go_explore`
+GO_EXPLORE_REFERENCE = (
+    "go_explore_ref_montezuma",
+    "go_explore_ref_pitfall",
+    "go_explore_ref_downscaled",
+)
 PLANNER_ORDER = (
     "rrt",
     "weighted_rrt",
     "hs_rrt",
     "ca_rrt",
     "go_explore",
+    *GO_EXPLORE_REFERENCE,
     "ca_go_explore",
     "frontier",
     "ca_frontier",

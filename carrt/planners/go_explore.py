@@ -1,8 +1,10 @@
 """Go-Explore (Ecoffet et al., "First return, then explore", Nature 2021), the exploration
 phase with a restorable simulator, as game reachability testing runs it (Lu et al. 2022).
 
-The algorithm, step by step as the paper's Methods give it, with the reference code's options
-for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
+The algorithm, step by step as the paper's Methods give it, with the kinds of rule of the
+reference code for domain-knowledge cells (uber-research/go-explore, `robustified/goexplore_py`).
+The defaults are carrt's variant (`planner=go_explore`, ours); the options after the list make
+the reference's own rules, which the presets of its scripts set (`conf/planner/go_explore_ref_*`):
 
 - **Cells.** A cell is a domain-knowledge abstraction of the game state: the agent's position
   and what it carries, plus (`doors`) no door's state, the states of the doors `adjacent` to
@@ -10,9 +12,9 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   Montezuma's cells hold the level, the room, the position and the keys collected, not the
   pose; here neither the agent's direction nor where a dropped key lies is in a cell.
 - **Score and level.** These games have no score; a state's score is its progress over the
-  start (one point per door open, per lock opened, and for an object carried), as the objects
-  collected are in the reference code's domain-knowledge cells. Its level is the part no action
-  undoes, the locks opened, as a level of Montezuma's is.
+  start (one point per door open, per lock opened, and for an object carried), a property of
+  the state (ours). Its level is the part no action undoes, the locks opened, as a level of
+  Montezuma's is.
 - **The archive** keeps one state per cell and replaces it by a better one: a higher score, or
   as high and a shorter trajectory (the reference code's `should_accept_cell`). With
   `reset_on_update` a replaced cell's counts start again (`--reset_cell_on_update`): a door
@@ -31,6 +33,34 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   prior (uniform, or the hand weights).
 
 Every step counts as one iteration, so Go-Explore is compared on the same axis as the RRTs.
+
+The reference's rules, as options (each default is carrt's):
+
+- `counting="reference"`: the bookkeeping of the reference's `run_cycle` (goexplore.py): the
+  chosen cell counts as seen, each distinct cell once per exploration, a new cell from 1, and
+  any cell added or improved restarts the chosen cell's chosen-since-new; with it,
+  `reset_on_update` resets every cell a batch added or improved once the batch is processed.
+  carrt's counts every step in a known cell, a new cell from 0, restarts chosen-since-new on a
+  new cell only, and resets an improved cell at once.
+- `vertical_weight`: the missing neighbours above and below weigh this, those left and right
+  `neighbour_weight` (the reference's `vert_weight` and `horiz_weight`).
+- `high_score_weight`, `low_score_weight`: the reference selector's score terms, for a cell that
+  no cell of its position (and level) holds more objects than, or fewer.
+- `score="reward"`: a state's score is the reward accumulated along its path, the reference's.
+  minigrid's own reward pays only on the step that ends the episode, which Montezuma's does
+  not: its keys and doors pay as they are taken and opened. So the reward here pays what carrt's
+  progress counts, as Montezuma's would: 1 for each door a path opened and each object it
+  picked up, once each (a key or a door of Montezuma's pays once: it is gone), and 1 per lock
+  opened; closing the door or dropping the object takes nothing back (`CellAbstraction.reward`).
+- `batch`: cells drawn per selection from one set of weights, each explored from the state it
+  had when drawn (the reference draws 100).
+- `level_in_cell`: the level is part of the cell, as it is of Montezuma's.
+- `cell="frame"`: the cell is every object's code and the position, the whole frame but the
+  agent's facing (the downscaled preset's).
+- `done_cell`: every state that ends the game is one DONE cell, never chosen (its position
+  still counts as found).
+
+The seeder's states (CA-Go-Explore) are counted as carrt counts, whatever `counting` says.
 
 CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds them to Frontier:
 
@@ -90,12 +120,6 @@ def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
     return value
 
 
-def _no_reward(codes: tuple[int, ...]) -> int:
-    """The reward a state was reached with (`score: reward`): minigrid pays only on the step
-    that ends the episode, so every state the archive keeps was reached with 0."""
-    return 0
-
-
 class CellAbstraction:
     """A state's cell: (x, y, context), the context being the slot of the carried object (-1 for
     none) and the codes of the doors the cell holds: none, those `adjacent` to the position (the
@@ -103,11 +127,13 @@ class CellAbstraction:
     Contexts are cached by position and codes (one dict lookup a step once a map's combinations
     are known).
 
-    A state's *score* stands in for the game score these games lack, as the objects collected
-    stand in for it in the reference code's domain-knowledge cells (its `convert_score`): the
-    progress over the start, one point per door open, per lock opened, and for an object
-    carried, whatever the cell holds. Its *level* is the part of that progress no action undoes,
-    as a level of Montezuma's is: the locks opened (a MultiLockDoor's, or a locked door's).
+    A state's *score* stands in for the game score these games lack (ours: the reference's is the
+    reward accumulated along the path; its `convert_score` only orders a cell's objects for the
+    selector's score term, which `objects` counts here): the progress over the start, one point
+    per door open, per lock opened, and for an object carried, whatever the cell holds. Its
+    *level* is the part of that progress no action undoes, as a level of Montezuma's is: the
+    locks opened (a MultiLockDoor's, or a locked door's). `cell="frame"` makes the context every
+    object's code; `level` appends the level to it.
     """
 
     def __init__(
@@ -129,6 +155,7 @@ class CellAbstraction:
         self._every = every_door if doors == "all" or self.frame else ()
         self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
         self._scores: dict[tuple[int, ...], tuple[int, int]] = {}  # per codes: (score, level)
+        self._events: dict[tuple[int, ...], int] = {}  # per codes: `events`
         self._start = codes
         # where the doors stand (they never move), and per position the doors next to it: their
         # slots (what `adjacent` cells hold) and their positions
@@ -185,6 +212,35 @@ class CellAbstraction:
             else:
                 count += int(state == 0) + int(self._start[i] & STATE_MASK == 2 and state != 2)
         return count
+
+    def events(self, codes: tuple[int, ...]) -> int:
+        """What a state of these codes has done that pays a reward (`score="reward"`), as bits:
+        each door open that was not at the start, each object carried."""
+        known = self._events.get(codes)
+        if known is None:
+            known = 0
+            for i, code in enumerate(codes):
+                if i in self._doors:
+                    multilock = self._doors[i][0]
+                    opened = not code & 1 if multilock else code & STATE_MASK == 0
+                    was = not self._start[i] & 1 if multilock else self._start[i] & STATE_MASK == 0
+                    if opened and not was:
+                        known |= 1 << i
+                elif code >> STATE_BITS == LOC_CARRIED:
+                    known |= 1 << i
+            self._events[codes] = known
+        return known
+
+    def reward(self, events: int, codes: tuple[int, ...]) -> int:
+        """The reward accumulated along a path whose states did `events` (`events`' bits, or'ed
+        along it) and that ends in a state of these codes: 1 for each door it opened and each
+        object it picked up, once, as a key or a door of Montezuma's pays once, and 1 per lock
+        opened (which no action undoes, so the last state's are all the path's)."""
+        return bin(events).count("1") + self._score_level(codes)[1]
+
+    def own_reward(self, codes: tuple[int, ...]) -> int:
+        """`reward` of a path whose only state is one of these codes."""
+        return self.reward(self.events(codes), codes)
 
     def doors_next_to(self, x: int, y: int) -> tuple[tuple[int, int], ...]:
         """The positions of the doors one step from (x, y)."""
@@ -487,7 +543,12 @@ class GoExplore:
         monitor = problem.monitor
         cells = CellAbstraction(problem, self.doors, self.cell, self.level_in_cell)
         context, level_of = cells.context, cells.level
-        score_of = cells.score if self.score == "progress" else _no_reward
+        # the score: the state's progress, or the reward along the path (`events` or'ed along
+        # it, per entry in `path_events`); the seeder's states are scored by their own events
+        path_reward = self.score == "reward"
+        events_of, reward_of = cells.events, cells.reward
+        score_of = cells.own_reward if path_reward else cells.score
+        path_events: list[int] = []
         reference = self.counting == "reference"
         reset_now = self.reset_on_update and not reference  # carrt's: at the replacement
         trace = Trace()  # every archived state's parent and the actions from it
@@ -521,11 +582,16 @@ class GoExplore:
         on_position: dict[tuple[int, int], list[int]] = {}  # per position its entries
         visited = found.seen
 
-        def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
+        def add(
+            cell: tuple, state, node: int, length: int, terminal: bool = False, events: int = -1
+        ) -> None:
             entry = selection.add(level_of(state[3]), terminal)
             archive[cell] = entry
             states.append(state)
-            state_scores.append(score_of(state[3]))
+            if events < 0:
+                events = events_of(state[3])
+            path_events.append(events)
+            state_scores.append(reward_of(events, state[3]) if path_reward else score_of(state[3]))
             nodes.append(node)
             lengths.append(length)
             x, y, ctx = cell
@@ -567,11 +633,12 @@ class GoExplore:
                     doors_ahead[other] -= 1
                     touch(other)
 
-        def replace(known: int, state, score: int, node: int, length: int) -> None:
+        def replace(known: int, state, score: int, node: int, length: int, events: int) -> None:
             """A better state of the archive's entry `known` (`better`) takes its place; with
             `reset_on_update` its counts start again."""
             states[known] = state
             state_scores[known] = score
+            path_events[known] = events
             selection.relevel(known, level_of(state[3]))
             nodes[known] = node
             lengths[known] = length
@@ -613,7 +680,7 @@ class GoExplore:
                     touch(known)
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
-                        replace(known, state, score, node, length)
+                        replace(known, state, score, node, length, events_of(state[3]))
                 if monitor is not None:
                     monitor.check(state, iteration, lambda n=node: trace.path(n))
                 return node if new else None
@@ -642,9 +709,18 @@ class GoExplore:
             picks = []
             for b in range(batch):
                 entry = min(int(np.searchsorted(cum, us[b * draws] * cum[-1], "right")), n - 1)
-                picks.append((entry, states[entry], nodes[entry], lengths[entry], b * draws))
+                picks.append(
+                    (
+                        entry,
+                        states[entry],
+                        nodes[entry],
+                        lengths[entry],
+                        path_events[entry],
+                        b * draws,
+                    )
+                )
             to_reset: set[int] = set()  # the reference's cells_to_reset (reset_on_update)
-            for entry, start_state, start_node, start_length, at in picks:
+            for entry, start_state, start_node, start_length, events, at in picks:
                 if done or iteration >= budget:
                     break
                 chosen[entry] += 1
@@ -679,9 +755,13 @@ class GoExplore:
                         break
                     state = sim.snapshot()
                     length = start_length + k + 1
+                    if path_reward:  # the reward along the path so far
+                        events |= events_of(state[3])
+                        score = reward_of(events, state[3])
                     if terminal and done_cell:
                         # every end is the one DONE cell (the reference's), never chosen
-                        score = score_of(state[3])
+                        if not path_reward:
+                            score = score_of(state[3])
                         if better(score, length, done_score, done_length):
                             done_score, done_length = score, length
                             if reference:
@@ -697,7 +777,7 @@ class GoExplore:
                         known = archive.get(cell)
                         if known is None:  # a new cell joins the archive
                             node = trace.add(start_node, tuple(actions))
-                            add(cell, state, node, length, terminal)
+                            add(cell, state, node, length, terminal, events)
                             found_new = True
                             new_cells += 1
                             if reference:  # seen once, now; its counts reset after the batch
@@ -720,13 +800,14 @@ class GoExplore:
                                 seen_now.add(known)
                                 seen[known] += 1
                                 touch(known)
-                            score = score_of(state[3])
+                            if not path_reward:
+                                score = score_of(state[3])
                             if not terminal and better(
                                 score, length, state_scores[known], lengths[known]
                             ):
                                 # a better trajectory to a known cell replaces its state
                                 node = trace.add(start_node, tuple(actions))
-                                replace(known, state, score, node, length)
+                                replace(known, state, score, node, length, events)
                                 if reference:
                                     to_reset.add(known)
                                     since_new[entry] = 0

@@ -31,7 +31,8 @@ door_weight: 0.0  # ours, not the reference's
 counting: reference
 reset_on_update: true
 batch: 100
-# the reward along the path, 0 on every state the archive keeps (go_explore_ref_montezuma.yaml)
+# the reward accumulated along the path, Montezuma's kind (go_explore_ref_montezuma.yaml says
+# how it maps)
 score: reward
 # The cell. The reference's is the frame downscaled to a size and a number of grey levels that
 # it searches for, so that the recent frames make about 0.125 as many cells as frames

@@ -48,8 +48,11 @@ reset_on_update: true
 batch: 100
 # a cell's score is the reward accumulated along the path to it (goexplore.py 927, 978, 992),
 # higher first, then shorter (should_accept_cell, optimize_score on: main.py 550, goexplore.py
-# 1012-1019). minigrid pays a reward only on the step that ends the episode, which is the DONE
-# cell's: every state in the archive was reached with 0, so the shortest way to a cell wins
+# 1012-1019). Montezuma pays as a key is taken and a door opened; minigrid's own reward only on
+# the step that ends the episode (the DONE cell's), which would leave every state in the
+# archive at 0 and no door opened worth keeping. So the reward is Montezuma's kind: 1 for each
+# door the path opened and each object it picked up, once each, and 1 per lock opened, never
+# taken back (carrt/planners/go_explore.py, CellAbstraction.reward)
 score: reward
 # Montezuma's cell: level, objects (keys, with --remember_rooms which), room, x, y (main.py
 # 103-106): here the level (locks opened) is part of the cell, the carried object is its keys,

@@ -31,7 +31,8 @@ door_weight: 0.0  # ours, not the reference's
 counting: reference
 reset_on_update: true
 batch: 100
-# the reward along the path, 0 on every state the archive keeps (go_explore_ref_montezuma.yaml)
+# the reward accumulated along the path, Montezuma's kind (go_explore_ref_montezuma.yaml says
+# how it maps)
 score: reward
 # Pitfall's cell: level (always 0: pitfall_env.py 20), treasures (none with
 # --pitfall_treasure_type=none), room, x, y (main.py 113-116). A minigrid map's locked door is

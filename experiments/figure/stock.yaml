@@ -22,4 +22,4 @@ hydra:
   sweeper:
     params:
       env.id: MiniGrid-DoorKey-8x8-v0,MiniGrid-FourRooms-v0,MiniGrid-LockedRoom-v0,MiniGrid-MultiRoom-N4-S5-v0,MiniGrid-KeyCorridorS3R3-v0,MiniGrid-ObstructedMaze-1Dlh-v0,MiniGrid-BlockedUnlockPickup-v0,MiniGrid-UnlockPickup-v0
-      planner: rrt,weighted_rrt,ca_rrt,go_explore,ca_go_explore,frontier,ca_frontier,oracle
+      planner: rrt,weighted_rrt,ca_rrt,go_explore,go_explore_ref_montezuma,go_explore_ref_pitfall,go_explore_ref_downscaled,ca_go_explore,frontier,ca_frontier,oracle
