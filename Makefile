@@ -73,7 +73,7 @@ SCALE ?= full
 PAPER_FIGURES := dual_hallway sideways distractors distractors_obstacles cascading_lock_door
 FIGURES := $(PAPER_FIGURES) \
   paper_protocol paper_protocol_hs ablation ablation_smoothed_rollouts ablation_duplicates \
-  sensitivity policies go_explore_published
+  sensitivity policies go_explore_no_door_bonus go_explore_ref
 # the stock minigrid envs (experiments/figure/stock.yaml), at a budget of their own
 STOCK := stock
 STOCK_BUDGET_full := 5000

@@ -1,8 +1,10 @@
 """Go-Explore (Ecoffet et al., "First return, then explore", Nature 2021), the exploration
 phase with a restorable simulator, as game reachability testing runs it (Lu et al. 2022).
 
-The algorithm, step by step as the paper's Methods give it, with the reference code's options
-for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
+The algorithm, step by step as the paper's Methods give it, with the kinds of rule of the
+reference code for domain-knowledge cells (uber-research/go-explore, `robustified/goexplore_py`).
+The defaults are carrt's variant (`planner=go_explore`, ours); the options after the list make
+the reference's own rules, which the presets of its scripts set (`conf/planner/go_explore_ref_*`):
 
 - **Cells.** A cell is a domain-knowledge abstraction of the game state: the agent's position
   and what it carries, plus (`doors`) no door's state, the states of the doors `adjacent` to
@@ -10,9 +12,9 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   Montezuma's cells hold the level, the room, the position and the keys collected, not the
   pose; here neither the agent's direction nor where a dropped key lies is in a cell.
 - **Score and level.** These games have no score; a state's score is its progress over the
-  start (one point per door open, per lock opened, and for an object carried), as the objects
-  collected are in the reference code's domain-knowledge cells. Its level is the part no action
-  undoes, the locks opened, as a level of Montezuma's is.
+  start (one point per door open, per lock opened, and for an object carried), a property of
+  the state (ours). Its level is the part no action undoes, the locks opened, as a level of
+  Montezuma's is.
 - **The archive** keeps one state per cell and replaces it by a better one: a higher score, or
   as high and a shorter trajectory (the reference code's `should_accept_cell`). With
   `reset_on_update` a replaced cell's counts start again (`--reset_cell_on_update`): a door
@@ -31,6 +33,34 @@ for Montezuma's domain-knowledge cells (`robustified/goexplore_py`):
   prior (uniform, or the hand weights).
 
 Every step counts as one iteration, so Go-Explore is compared on the same axis as the RRTs.
+
+The reference's rules, as options (each default is carrt's):
+
+- `counting="reference"`: the bookkeeping of the reference's `run_cycle` (goexplore.py): the
+  chosen cell counts as seen, each distinct cell once per exploration, a new cell from 1, and
+  any cell added or improved restarts the chosen cell's chosen-since-new; with it,
+  `reset_on_update` resets every cell a batch added or improved once the batch is processed.
+  carrt's counts every step in a known cell, a new cell from 0, restarts chosen-since-new on a
+  new cell only, and resets an improved cell at once.
+- `vertical_weight`: the missing neighbours above and below weigh this, those left and right
+  `neighbour_weight` (the reference's `vert_weight` and `horiz_weight`).
+- `high_score_weight`, `low_score_weight`: the reference selector's score terms, for a cell that
+  no cell of its position (and level) holds more objects than, or fewer.
+- `score="reward"`: a state's score is the reward accumulated along its path, the reference's.
+  minigrid's own reward pays only on the step that ends the episode, which Montezuma's does
+  not: its keys and doors pay as they are taken and opened. So the reward here pays what carrt's
+  progress counts, as Montezuma's would: 1 for each door a path opened and each object it
+  picked up, once each (a key or a door of Montezuma's pays once: it is gone), and 1 per lock
+  opened; closing the door or dropping the object takes nothing back (`CellAbstraction.reward`).
+- `batch`: cells drawn per selection from one set of weights, each explored from the state it
+  had when drawn (the reference draws 100).
+- `level_in_cell`: the level is part of the cell, as it is of Montezuma's.
+- `cell="frame"`: the cell is every object's code and the position, the whole frame but the
+  agent's facing (the downscaled preset's).
+- `done_cell`: every state that ends the game is one DONE cell, never chosen (its position
+  still counts as found).
+
+The seeder's states (CA-Go-Explore) are counted as carrt counts, whatever `counting` says.
 
 CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds them to Frontier:
 
@@ -79,6 +109,15 @@ def _nonnegative(name: str, value: float) -> float:
 
 
 DOOR_MODES = ("none", "adjacent", "all")
+CELL_MODES = ("domain", "frame")
+COUNTINGS = ("carrt", "reference")
+SCORES = ("progress", "reward")
+
+
+def _choice(name: str, value: str, valid: tuple[str, ...]) -> str:
+    if value not in valid:
+        raise ValueError(f"{name}={value!r} is not valid: valid values are {list(valid)}")
+    return value
 
 
 class CellAbstraction:
@@ -88,16 +127,20 @@ class CellAbstraction:
     Contexts are cached by position and codes (one dict lookup a step once a map's combinations
     are known).
 
-    A state's *score* stands in for the game score these games lack, as the objects collected
-    stand in for it in the reference code's domain-knowledge cells (its `convert_score`): the
-    progress over the start, one point per door open, per lock opened, and for an object
-    carried, whatever the cell holds. Its *level* is the part of that progress no action undoes,
-    as a level of Montezuma's is: the locks opened (a MultiLockDoor's, or a locked door's).
+    A state's *score* stands in for the game score these games lack (ours: the reference's is the
+    reward accumulated along the path; its `convert_score` only orders a cell's objects for the
+    selector's score term, which `objects` counts here): the progress over the start, one point
+    per door open, per lock opened, and for an object carried, whatever the cell holds. Its
+    *level* is the part of that progress no action undoes, as a level of Montezuma's is: the
+    locks opened (a MultiLockDoor's, or a locked door's). `cell="frame"` makes the context every
+    object's code; `level` appends the level to it.
     """
 
-    def __init__(self, problem: Problem, doors: str = "all"):
-        if doors not in DOOR_MODES:
-            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
+    def __init__(
+        self, problem: Problem, doors: str = "all", cell: str = "domain", level: bool = False
+    ):
+        _choice("doors", doors, DOOR_MODES)
+        _choice("cell", cell, CELL_MODES)
         sim = problem.sim
         codes = problem.start[3]
         width = sim.env.width
@@ -107,9 +150,12 @@ class CellAbstraction:
             i: (isinstance(sim.objects[i], MultiLockDoor), _locks(codes[i])) for i in every_door
         }
         self.mode = doors
-        self._every = every_door if doors == "all" else ()
+        self.frame = cell == "frame"  # the context is every object's code (`GoExplore.cell`)
+        self.with_level = bool(level)  # the context ends with the level (`level_in_cell`)
+        self._every = every_door if doors == "all" or self.frame else ()
         self._known: dict[tuple, tuple] = {}  # per (x, y, codes): the context
         self._scores: dict[tuple[int, ...], tuple[int, int]] = {}  # per codes: (score, level)
+        self._events: dict[tuple[int, ...], int] = {}  # per codes: `events`
         self._start = codes
         # where the doors stand (they never move), and per position the doors next to it: their
         # slots (what `adjacent` cells hold) and their positions
@@ -140,10 +186,61 @@ class CellAbstraction:
             for i, code in enumerate(codes):
                 if code >> STATE_BITS == LOC_CARRIED:
                     carried = i
-            held = self._every if self.mode == "all" else self._adjacent.get((x, y), ())
-            known = (tuple(codes[i] for i in held), carried)
+            if self.frame:
+                known = (codes, carried)
+            else:
+                held = self._every if self.mode == "all" else self._adjacent.get((x, y), ())
+                known = (tuple(codes[i] for i in held), carried)
+            if self.with_level:
+                known = known + (self._score_level(codes)[1],)
             self._known[key] = known
         return known
+
+    def objects(self, codes: tuple[int, ...], x: int = -1, y: int = -1) -> int:
+        """How many objects the context of a state of these codes on (x, y) holds, the order of
+        the reference selector's score term (`randselectors.py` `convert_score`, the number of
+        keys a Montezuma cell holds): 1 for an object carried, and per door the cell holds 1 if
+        open and 1 per lock opened."""
+        count = int(any(code >> STATE_BITS == LOC_CARRIED for code in codes))
+        held = self._every if self._every else self._adjacent.get((x, y), ())
+        for i in held:
+            multilock, start_locks = self._doors[i]
+            code = codes[i]
+            state = code & STATE_MASK
+            if multilock:
+                count += start_locks - _locks(code) + (not state & 1)
+            else:
+                count += int(state == 0) + int(self._start[i] & STATE_MASK == 2 and state != 2)
+        return count
+
+    def events(self, codes: tuple[int, ...]) -> int:
+        """What a state of these codes has done that pays a reward (`score="reward"`), as bits:
+        each door open that was not at the start, each object carried."""
+        known = self._events.get(codes)
+        if known is None:
+            known = 0
+            for i, code in enumerate(codes):
+                if i in self._doors:
+                    multilock = self._doors[i][0]
+                    opened = not code & 1 if multilock else code & STATE_MASK == 0
+                    was = not self._start[i] & 1 if multilock else self._start[i] & STATE_MASK == 0
+                    if opened and not was:
+                        known |= 1 << i
+                elif code >> STATE_BITS == LOC_CARRIED:
+                    known |= 1 << i
+            self._events[codes] = known
+        return known
+
+    def reward(self, events: int, codes: tuple[int, ...]) -> int:
+        """The reward accumulated along a path whose states did `events` (`events`' bits, or'ed
+        along it) and that ends in a state of these codes: 1 for each door it opened and each
+        object it picked up, once, as a key or a door of Montezuma's pays once, and 1 per lock
+        opened (which no action undoes, so the last state's are all the path's)."""
+        return bin(events).count("1") + self._score_level(codes)[1]
+
+    def own_reward(self, codes: tuple[int, ...]) -> int:
+        """`reward` of a path whose only state is one of these codes."""
+        return self.reward(self.events(codes), codes)
 
     def doors_next_to(self, x: int, y: int) -> tuple[tuple[int, int], ...]:
         """The positions of the doors one step from (x, y)."""
@@ -208,13 +305,19 @@ class ArchiveWeights:
     def __init__(self, planner: GoExplore):
         (self._ws, self._ps), (self._wc, self._pc), (self._wn, self._pn) = planner.counts
         self._nw, self._dw = planner.neighbour_weight, planner.door_weight
+        self._vw = planner.vertical_weight  # None: the vertical neighbours weigh _nw too
+        self._hs, self._ls = planner.high_score_weight, planner.low_score_weight
         self._lw = planner.low_level_weight
-        # per entry: its counts, its neighbours missing, its doors not passed, its level
+        # per entry: its counts, its neighbours missing (of them, the vertical ones), its doors
+        # not passed, whether no cell of its position holds more (fewer) objects, its level
         self.seen: list[int] = []
         self.chosen: list[int] = []
         self.since_new: list[int] = []
         self.missing: list[int] = []
+        self.missing_vertical: list[int] = []
         self.doors: list[int] = []
+        self.no_higher: list[int] = []
+        self.no_lower: list[int] = []
         self.level: list[int] = []
         self.best = 0  # the best level in the archive
         # per count k: w / (k + 1)^p of each count term; per level below the best: lw^k
@@ -244,7 +347,16 @@ class ArchiveWeights:
                 np.concatenate([a, np.zeros_like(a)])
                 for a in (self._base, self._factor, self._live)
             )
-        for counts in (self.seen, self.chosen, self.since_new, self.missing, self.doors):
+        for counts in (
+            self.seen,
+            self.chosen,
+            self.since_new,
+            self.missing,
+            self.missing_vertical,
+            self.doors,
+            self.no_higher,
+            self.no_lower,
+        ):
             counts.append(0)
         self.level.append(level)
         self._live[entry] = 0.0 if terminal else 1.0
@@ -283,15 +395,20 @@ class ArchiveWeights:
             self.doors,
         )
         nw, dw, table, base = self._nw, self._dw, self._table, self._base
+        vw, vertical = self._vw, self.missing_vertical
+        hs, ls, no_higher, no_lower = self._hs, self._ls, self.no_higher, self.no_lower
+        scored = hs != 0.0 or ls != 0.0
         for e in self._dirty:
             # `GoExplore.weights`' sum, in its order
-            base[e] = (
-                table(0, seen[e])
-                + table(1, chosen[e])
-                + table(2, since_new[e])
-                + nw * missing[e]
-                + dw * doors[e]
-            )
+            if vw is None:
+                neighbours = nw * missing[e]
+            else:
+                neighbours = nw * (missing[e] - vertical[e]) + vw * vertical[e]
+            w = table(0, seen[e]) + table(1, chosen[e]) + table(2, since_new[e]) + neighbours
+            w = w + dw * doors[e]
+            if scored:
+                w = w + hs * no_higher[e] + ls * no_lower[e]
+            base[e] = w
         self._dirty.clear()
         n = len(seen)
         weights = base[:n] if self._lw == 1.0 else base[:n] * self._factor[:n]
@@ -323,6 +440,15 @@ class GoExplore:
         door_weight: float = 0.0,
         doors: str = "none",
         name: str = "go_explore",
+        vertical_weight: float | None = None,
+        high_score_weight: float = 0.0,
+        low_score_weight: float = 0.0,
+        counting: str = "carrt",
+        score: str = "progress",
+        batch: int = 1,
+        level_in_cell: bool = False,
+        cell: str = "domain",
+        done_cell: bool = False,
         *,
         prior: Prior | None = None,
         seeder: Any = None,
@@ -350,9 +476,18 @@ class GoExplore:
         self.reset_on_update = bool(reset_on_update)
         self.low_level_weight = _nonnegative("low_level_weight", low_level_weight)
         self.door_weight = _nonnegative("door_weight", door_weight)
-        if doors not in DOOR_MODES:
-            raise ValueError(f"doors={doors!r} is not valid: valid values are {list(DOOR_MODES)}")
-        self.doors = doors
+        self.doors = _choice("doors", doors, DOOR_MODES)
+        self.vertical_weight = (
+            None if vertical_weight is None else _nonnegative("vertical_weight", vertical_weight)
+        )
+        self.high_score_weight = _nonnegative("high_score_weight", high_score_weight)
+        self.low_score_weight = _nonnegative("low_score_weight", low_score_weight)
+        self.counting = _choice("counting", counting, COUNTINGS)
+        self.score = _choice("score", score, SCORES)
+        self.batch = integer("batch", batch, minimum=1)
+        self.level_in_cell = bool(level_in_cell)
+        self.cell = _choice("cell", cell, CELL_MODES)
+        self.done_cell = bool(done_cell)
         self.name = name
         self.seeder = seeder
 
@@ -364,18 +499,30 @@ class GoExplore:
         missing: np.ndarray,
         level: np.ndarray | None = None,
         doors: np.ndarray | float = 0.0,
+        vertical: np.ndarray | float = 0.0,
+        no_higher: np.ndarray | float = 0.0,
+        no_lower: np.ndarray | float = 0.0,
     ):
-        """The cells' selection weights from their counts, their missing neighbours and the
-        doors next to them not yet passed (`doors`), times `low_level_weight` per level their
-        state lies below the best."""
+        """The cells' selection weights from their counts, their missing neighbours (`missing`,
+        of which `vertical` are above or below), the doors next to them not yet passed
+        (`doors`) and whether no cell of their position holds more objects (`no_higher`, 0 or
+        1) or fewer (`no_lower`), times `low_level_weight` per level their state lies below the
+        best."""
         (ws, ps), (wc, pc), (wn, pn) = self.counts
+        if self.vertical_weight is None:
+            neighbours = self.neighbour_weight * missing
+        else:
+            neighbours = (
+                self.neighbour_weight * (missing - vertical) + self.vertical_weight * vertical
+            )
         weights = (
-            ws / (seen + 1.0) ** ps
-            + wc / (chosen + 1.0) ** pc
-            + wn / (since_new + 1.0) ** pn
-            + self.neighbour_weight * missing
-            + self.door_weight * doors
-        )
+            ws / (seen + 1.0) ** ps + wc / (chosen + 1.0) ** pc + wn / (since_new + 1.0) ** pn
+        ) + neighbours
+        weights = weights + self.door_weight * doors
+        if self.high_score_weight != 0.0 or self.low_score_weight != 0.0:
+            weights = (
+                weights + self.high_score_weight * no_higher + self.low_score_weight * no_lower
+            )
         if level is not None and self.low_level_weight != 1.0:
             weights = weights * self.low_level_weight ** (level.max() - level)
         return weights
@@ -394,8 +541,16 @@ class GoExplore:
         steps_before = sim.steps
         found = Discoveries(problem.reachable)
         monitor = problem.monitor
-        cells = CellAbstraction(problem, self.doors)
-        context, score_of, level_of = cells.context, cells.score, cells.level
+        cells = CellAbstraction(problem, self.doors, self.cell, self.level_in_cell)
+        context, level_of = cells.context, cells.level
+        # the score: the state's progress, or the reward along the path (`events` or'ed along
+        # it, per entry in `path_events`); the seeder's states are scored by their own events
+        path_reward = self.score == "reward"
+        events_of, reward_of = cells.events, cells.reward
+        score_of = cells.own_reward if path_reward else cells.score
+        path_events: list[int] = []
+        reference = self.counting == "reference"
+        reset_now = self.reset_on_update and not reference  # carrt's: at the replacement
         trace = Trace()  # every archived state's parent and the actions from it
 
         root = problem.start
@@ -417,31 +572,57 @@ class GoExplore:
         selection = ArchiveWeights(self)
         seen, chosen, since_new = selection.seen, selection.chosen, selection.since_new
         missing, doors_ahead, touch = selection.missing, selection.doors, selection.touch
+        missing_vertical = selection.missing_vertical
+        # the score term's: per position (and level, where the cell holds it), its entries and
+        # the objects each one's cell holds
+        scored = self.high_score_weight != 0.0 or self.low_score_weight != 0.0
+        no_higher, no_lower = selection.no_higher, selection.no_lower
+        by_position: dict[tuple, list[tuple[int, int]]] = {}
         added_codes: list[tuple[int, ...]] = []  # per entry, the codes its neighbours were met by
         on_position: dict[tuple[int, int], list[int]] = {}  # per position its entries
         visited = found.seen
 
-        def add(cell: tuple, state, node: int, length: int, terminal: bool = False) -> None:
+        def add(
+            cell: tuple, state, node: int, length: int, terminal: bool = False, events: int = -1
+        ) -> None:
             entry = selection.add(level_of(state[3]), terminal)
             archive[cell] = entry
             states.append(state)
-            state_scores.append(score_of(state[3]))
+            if events < 0:
+                events = events_of(state[3])
+            path_events.append(events)
+            state_scores.append(reward_of(events, state[3]) if path_reward else score_of(state[3]))
             nodes.append(node)
             lengths.append(length)
             x, y, ctx = cell
             codes = state[3]
             added_codes.append(codes)
-            absent = 0
+            absent = absent_vertical = 0
             # a neighbour is the cell the same codes make on the next position (with `adjacent`
-            # its context holds that position's own doors)
-            for nx, ny in _neighbours(x, y):
+            # its context holds that position's own doors); the last two are above and below
+            for k, (nx, ny) in enumerate(_neighbours(x, y)):
                 neighbour = archive.get((nx, ny, context(codes, nx, ny)))
                 if neighbour is None:
                     absent += 1
+                    absent_vertical += k >= 2
                 elif context(added_codes[neighbour], x, y) == ctx:
                     missing[neighbour] -= 1  # the cell it counted as missing, now found
+                    missing_vertical[neighbour] -= k >= 2
                     touch(neighbour)
             missing[entry] = absent
+            missing_vertical[entry] = absent_vertical
+            if scored:
+                # the reference's score term (randselectors.py, get_pos_weight): whether no
+                # cell of the same position (and level) holds more objects, or fewer
+                key = (x, y, ctx[-1]) if self.level_in_cell else (x, y)
+                group = by_position.setdefault(key, [])
+                group.append((entry, cells.objects(codes, x, y)))
+                for e, count in group:
+                    higher = int(not any(other > count for _, other in group))
+                    lower = int(not any(other < count for _, other in group))
+                    if higher != no_higher[e] or lower != no_lower[e] or e == entry:
+                        no_higher[e], no_lower[e] = higher, lower
+                        touch(e)
             doors_ahead[entry] = sum(door not in visited for door in cells.doors_next_to(x, y))
             on_position.setdefault((x, y), []).append(entry)
 
@@ -452,15 +633,16 @@ class GoExplore:
                     doors_ahead[other] -= 1
                     touch(other)
 
-        def replace(known: int, state, score: int, node: int, length: int) -> None:
+        def replace(known: int, state, score: int, node: int, length: int, events: int) -> None:
             """A better state of the archive's entry `known` (`better`) takes its place; with
             `reset_on_update` its counts start again."""
             states[known] = state
             state_scores[known] = score
+            path_events[known] = events
             selection.relevel(known, level_of(state[3]))
             nodes[known] = node
             lengths[known] = length
-            if self.reset_on_update:
+            if reset_now:
                 seen[known] = chosen[known] = since_new[known] = 0
                 touch(known)
 
@@ -498,7 +680,7 @@ class GoExplore:
                     touch(known)
                     score = score_of(state[3])
                     if not terminal and better(score, length, state_scores[known], lengths[known]):
-                        replace(known, state, score, node, length)
+                        replace(known, state, score, node, length, events_of(state[3]))
                 if monitor is not None:
                     monitor.check(state, iteration, lambda n=node: trace.path(n))
                 return node if new else None
@@ -513,74 +695,139 @@ class GoExplore:
             done = stop_at_saturation and found.saturated
         else:  # (a crash while seeding may have been the last bug: the monitor knows)
             done = stop_at_saturation and monitor.done
+        batch, done_cell, draws = self.batch, self.done_cell, 1 + 2 * explore_steps
+        # the DONE cell's (done_cell): the best score and length a state that ended the game
+        # was reached with (never chosen: it only decides whether an end counts as improved)
+        done_score, done_length = -1, budget + 1
         while not done and iteration < budget:
-            # select a cell, with probability proportional to its weight
+            # select `batch` cells, each with probability proportional to its weight (the
+            # weights of the archive as the batch starts, as the reference's choose_cell draws
+            # them), and take their states as they are now: each is explored from that state
             n = len(states)
             cum = selection.cumulative()
-            u = rng.random(1 + 2 * explore_steps).tolist()
-            entry = min(int(np.searchsorted(cum, u[0] * cum[-1], "right")), n - 1)
-            chosen[entry] += 1
-            since_new[entry] += 1
-            touch(entry)
-            episodes += 1
-            # return: restore its state (free)
-            start_state, start_node, start_length = states[entry], nodes[entry], lengths[entry]
-            sim.restore(start_state)
-            # explore from it
-            actions: list[int] = []
-            action = -1
-            found_new = False
-            state = start_state  # where the sim stands: the prior is asked there
-            for k in range(explore_steps):
-                if iteration >= budget:
+            us = rng.random(batch * draws).tolist()
+            picks = []
+            for b in range(batch):
+                entry = min(int(np.searchsorted(cum, us[b * draws] * cum[-1], "right")), n - 1)
+                picks.append(
+                    (
+                        entry,
+                        states[entry],
+                        nodes[entry],
+                        lengths[entry],
+                        path_events[entry],
+                        b * draws,
+                    )
+                )
+            to_reset: set[int] = set()  # the reference's cells_to_reset (reset_on_update)
+            for entry, start_state, start_node, start_length, events, at in picks:
+                if done or iteration >= budget:
                     break
-                iteration += 1
-                if action < 0 or u[1 + 2 * k] >= repeat_prob:
-                    action = draw(None, state, iteration, u[2 + 2 * k])
-                actions.append(action)
-                try:
-                    terminal = sim.step(action)
-                except GameCrash:  # a planted crash: record it, end the episode
-                    if monitor is None:
-                        raise
-                    crash = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
-                    if monitor.crashed(iteration, crash) and stop_at_saturation:
-                        done = True
-                    break
-                state = sim.snapshot()
-                cell = (state[0], state[1], context(state[3], state[0], state[1]))
-                known = archive.get(cell)
-                length = start_length + k + 1
-                if known is None:  # a new cell joins the archive
-                    node = trace.add(start_node, tuple(actions))
-                    add(cell, state, node, length, terminal)
-                    found_new = True
-                    new_cells += 1
-                    where = (state[0], state[1])
-                    if where not in visited and where in cells.door_positions:
-                        passed(where)
-                    if found.record(where, iteration) and stop_saturated:
-                        done = True
+                chosen[entry] += 1
+                since_new[entry] += 1
+                touch(entry)
+                episodes += 1
+                seen_now = {entry}  # the reference's: the cells this exploration has seen
+                if reference:
+                    seen[entry] += 1
+                # return: restore its state (free)
+                sim.restore(start_state)
+                # explore from it
+                actions: list[int] = []
+                action = -1
+                found_new = False
+                state = start_state  # where the sim stands: the prior is asked there
+                for k in range(explore_steps):
+                    if iteration >= budget:
                         break
-                else:
-                    seen[known] += 1
+                    iteration += 1
+                    if action < 0 or us[at + 1 + 2 * k] >= repeat_prob:
+                        action = draw(None, state, iteration, us[at + 2 + 2 * k])
+                    actions.append(action)
+                    try:
+                        terminal = sim.step(action)
+                    except GameCrash:  # a planted crash: record it, end the episode
+                        if monitor is None:
+                            raise
+                        crash = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
+                        if monitor.crashed(iteration, crash) and stop_at_saturation:
+                            done = True
+                        break
+                    state = sim.snapshot()
+                    length = start_length + k + 1
+                    if path_reward:  # the reward along the path so far
+                        events |= events_of(state[3])
+                        score = reward_of(events, state[3])
+                    if terminal and done_cell:
+                        # every end is the one DONE cell (the reference's), never chosen
+                        if not path_reward:
+                            score = score_of(state[3])
+                        if better(score, length, done_score, done_length):
+                            done_score, done_length = score, length
+                            if reference:
+                                since_new[entry] = 0
+                        where = (state[0], state[1])
+                        if where not in visited and where in cells.door_positions:
+                            passed(where)
+                        if found.record(where, iteration) and stop_saturated:
+                            done = True
+                            break
+                    else:
+                        cell = (state[0], state[1], context(state[3], state[0], state[1]))
+                        known = archive.get(cell)
+                        if known is None:  # a new cell joins the archive
+                            node = trace.add(start_node, tuple(actions))
+                            add(cell, state, node, length, terminal, events)
+                            found_new = True
+                            new_cells += 1
+                            if reference:  # seen once, now; its counts reset after the batch
+                                known = archive[cell]
+                                seen[known] = 1
+                                seen_now.add(known)
+                                to_reset.add(known)
+                                since_new[entry] = 0
+                            where = (state[0], state[1])
+                            if where not in visited and where in cells.door_positions:
+                                passed(where)
+                            if found.record(where, iteration) and stop_saturated:
+                                done = True
+                                break
+                        else:
+                            if not reference:
+                                seen[known] += 1
+                                touch(known)
+                            elif known not in seen_now:  # once per exploration
+                                seen_now.add(known)
+                                seen[known] += 1
+                                touch(known)
+                            if not path_reward:
+                                score = score_of(state[3])
+                            if not terminal and better(
+                                score, length, state_scores[known], lengths[known]
+                            ):
+                                # a better trajectory to a known cell replaces its state
+                                node = trace.add(start_node, tuple(actions))
+                                replace(known, state, score, node, length, events)
+                                if reference:
+                                    to_reset.add(known)
+                                    since_new[entry] = 0
+                    if monitor is not None:
+                        now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
+                        if monitor.check(state, iteration, now) and stop_at_saturation:
+                            done = True
+                            break
+                    if terminal:
+                        break
+                if found_new:
+                    since_new[entry] = 0  # (touched already, when it was chosen)
+                if progress is not None and episodes % 256 == 0:
+                    progress(iteration, len(found))
+            if reference and self.reset_on_update:
+                # the reference's --reset_cell_on_update: every cell a batch added or improved
+                # starts its counts again once the batch is processed (goexplore.py)
+                for known in to_reset:
+                    seen[known] = chosen[known] = since_new[known] = 0
                     touch(known)
-                    score = score_of(state[3])
-                    if not terminal and better(score, length, state_scores[known], lengths[known]):
-                        # a better trajectory to a known cell replaces its state
-                        node = trace.add(start_node, tuple(actions))
-                        replace(known, state, score, node, length)
-                if monitor is not None:
-                    now = lambda n=start_node, a=tuple(actions): trace.path_to(n, a)  # noqa: E731
-                    if monitor.check(state, iteration, now) and stop_at_saturation:
-                        done = True
-                        break
-                if terminal:
-                    break
-            if found_new:
-                since_new[entry] = 0  # (touched already, when it was chosen)
-            if progress is not None and episodes % 256 == 0:
-                progress(iteration, len(found))
         if progress is not None:
             progress(iteration, len(found))
         # the nested functions' shared closure, a cycle once compiled: as Frontier.explore does
