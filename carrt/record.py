@@ -42,7 +42,6 @@ import json
 import os
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -50,11 +49,9 @@ import gymnasium as gym
 
 from carrt.checks import integer
 from carrt.demos import Demonstration, save_demo
-from carrt.demos.shipped import DEMO_INSTANCE
+from carrt.recorder.config import RecordConfig, compose_config  # noqa: F401  (carrt.record's API)
 from carrt.state import ACTION_NAMES, DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
-CONFIG_NAME = "carrt_record"
 # pygame key names -> minigrid actions (minigrid.manual_control.ManualControl's, plus aliases)
 KEY_TO_ACTION = {
     "left": LEFT,
@@ -74,36 +71,6 @@ KEY_TO_ACTION = {
 END_KEYS = frozenset({"escape"})
 EXIT_USAGE = 2
 EXIT_NO_DISPLAY = 2
-
-
-@dataclass
-class RecordConfig:
-    # conf/env/*.yaml may override /demo (the run's demonstration), so the group is listed too
-    defaults: list[Any] = field(
-        default_factory=lambda: [
-            "_self_",
-            {"demo": "dual_hallway"},
-            {"env": "dual_hallway"},
-            {"rules": "ours"},
-        ]
-    )
-    env: Any = None
-    demo: Any = None  # not used here
-    # the env rules (conf/rules/): a paper env's yaml passes them on
-    rules: Any = None
-    # the map instance: env.reset(seed=instance)
-    instance: int = DEMO_INSTANCE
-    # the dataset dir written on exit; default outputs/demos/<env.name>_<instance>
-    out: str | None = None
-    # --web: where its datasets (<demo.name>-<digest>) and journals (journals/) go
-    demos_dir: str = "outputs/demos"
-    # minigrid's window
-    tile_size: int = 32
-    screen_size: int = 640
-    # --web: pixels per cell of the page's map (the page scales it to fit; a key press waits
-    # for it to be drawn and encoded, so it is no larger than a screen shows DualHallway's 50
-    # rows at)
-    map_tile_size: int = 16
 
 
 class Recorder:
@@ -195,15 +162,6 @@ def no_display_message(reason: str, argv: list[str]) -> str:
         f"it on a machine with a display (or over ssh -X), or under a virtual X server: "
         f"xvfb-run -a {command}"
     )
-
-
-def compose_config(overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-    from hydra.core.config_store import ConfigStore
-
-    ConfigStore.instance().store(name=CONFIG_NAME, node=RecordConfig)
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name=CONFIG_NAME, overrides=overrides)
 
 
 def _save_unsaved(demo: Demonstration, out: Path) -> Path:

@@ -65,7 +65,7 @@ def new_recording(overrides: list[str]) -> tuple[Any, dict[str, Any]]:
     from omegaconf import OmegaConf
 
     from carrt.checks import integer
-    from carrt.record import compose_config
+    from carrt.recorder.config import compose_config
 
     try:
         cfg = compose_config(overrides)
