@@ -126,16 +126,6 @@ class _GoExploreSettings(_PlannerConfig):
     door_weight: float = MISSING
     reset_on_update: bool = MISSING
     doors: str = MISSING  # none | adjacent | all
-    # the reference code's rules (conf/planner/go_explore_ref_*.yaml); the defaults are carrt's
-    vertical_weight: float | None = None  # null: neighbour_weight on both axes
-    high_score_weight: float = 0.0
-    low_score_weight: float = 0.0
-    counting: str = "carrt"  # carrt | reference
-    score: str = "progress"  # progress | reward
-    batch: int = 1
-    level_in_cell: bool = False
-    cell: str = "domain"  # domain | frame
-    done_cell: bool = False
 
 
 @dataclass
@@ -143,6 +133,24 @@ class GoExploreConfig(_GoExploreSettings):
     """conf/planner/go_explore.yaml."""
 
     weights: Any = None  # a list of seven weights, or null for uniform
+
+
+@dataclass
+class GoExploreRefConfig(GoExploreConfig):
+    """conf/planner/go_explore_ref_*.yaml: Go-Explore as the reference scripts ran it, with the
+    reference code's rules (carrt/planners/go_explore.py's options, carrt's variant by default).
+    A schema of their own, so that go_explore's and ca_go_explore's configs, and so the hashes
+    of their runs, are those from before the options existed (a complete sweep stays complete)."""
+
+    vertical_weight: float | None = MISSING  # null: neighbour_weight on both axes
+    high_score_weight: float = MISSING
+    low_score_weight: float = MISSING
+    counting: str = MISSING  # carrt | reference
+    score: str = MISSING  # progress | reward
+    batch: int = MISSING
+    level_in_cell: bool = MISSING
+    cell: str = MISSING  # domain | frame
+    done_cell: bool = MISSING
 
 
 @dataclass
@@ -259,6 +267,7 @@ SCHEMAS = {
     ("schema/planner", "ca_rrt"): CARRTConfig,
     ("schema/planner", "ca_rrt_prior_only"): CARRTPriorOnlyConfig,
     ("schema/planner", "go_explore"): GoExploreConfig,
+    ("schema/planner", "go_explore_ref"): GoExploreRefConfig,
     ("schema/planner", "oracle"): OracleConfig,
     ("schema/demo", "demo"): DemoConfig,
     ("schema/bc", "bc"): BCConfig,

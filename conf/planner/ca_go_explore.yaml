@@ -34,12 +34,3 @@ low_level_weight: 0.01
 door_weight: 30.0
 reset_on_update: false
 doors: none
-vertical_weight: null
-high_score_weight: 0.0
-low_score_weight: 0.0
-counting: carrt
-score: progress
-batch: 1
-level_in_cell: false
-cell: domain
-done_cell: false

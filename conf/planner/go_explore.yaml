@@ -26,12 +26,8 @@ seen: [0.1, 0.5]
 chosen: [1.0, 0.5]
 chosen_since_new: [1.0, 0.5]
 # per neighbouring position missing from the archive in the cell's context, on both axes
-# (vertical_weight null; Montezuma's script weighs horizontal 0.1 and vertical 0)
+# (Montezuma's script weighs horizontal 0.1 and vertical 0)
 neighbour_weight: 1.0
-vertical_weight: null
-# the reference's high/low score terms (randselectors.py get_pos_weight): none here
-high_score_weight: 0.0
-low_score_weight: 0.0
 # a cell's weight is multiplied by this per level (lock opened) its state lies below the
 # archive's best: the reference's level term (its Montezuma script's 0.1; 0.01 saturated more
 # CascadingLockDoor runs)
@@ -46,23 +42,11 @@ door_weight: 30.0
 # --reset_cell_on_update does it: once its batch is processed, new cells too); off: it re-chose
 # every cell a door opened elsewhere made better
 reset_on_update: false
-# carrt's counting: every step in a known cell adds 1 to its times seen, a new cell starts at
-# 0, chosen-since-new restarts on a new cell only (reference: the reference's bookkeeping)
-counting: carrt
-# a state's score is its progress (doors open, locks opened, an object carried); reward: the
-# reward accumulated along the path, the reference's (each door opened and object picked up
-# paying once, as Montezuma's keys and doors do)
-score: progress
-# cells drawn per selection, from one set of weights (the reference draws 100)
-batch: 1
-# whether the level (locks opened) is part of a cell (the reference's Montezuma cell has it)
-level_in_cell: false
-# domain: the position, the object carried and the doors per `doors`; frame: every object's
-# code (the downscaled preset's)
-cell: domain
-# every state that ends the game one DONE cell (the reference's), or a cell of its own
-done_cell: false
 # which doors' states a cell holds: none (Montezuma's cells hold the keys, not the doors),
 # adjacent (the doors next to its position) or all (every door opened then copies every cell
 # behind it, which the selection spreads over: fewer runs saturate)
 doors: none
+# The reference code's own rules (its counting, batches, vertical and score terms, the reward as
+# score, the level in the cell, frame cells, the DONE cell) are options of GoExplore at carrt's
+# defaults here; the reference scripts' presets set them (conf/planner/go_explore_ref_*.yaml,
+# whose schema, go_explore_ref, has their keys: this one keeps its runs' config hashes).

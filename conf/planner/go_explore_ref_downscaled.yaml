@@ -7,7 +7,7 @@
 # the selection is the times seen alone. What differs from the reference: README, "Planners".
 #   python -m carrt.run planner=go_explore_ref_downscaled env=dual_hallway seed=0
 defaults:
-  - /schema/planner@_here_: go_explore  # its keys and their types
+  - /schema/planner@_here_: go_explore_ref  # its keys and their types
   - _self_
 _target_: carrt.planners.GoExplore
 name: go_explore_ref_downscaled

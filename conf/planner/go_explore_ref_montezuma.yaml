@@ -8,7 +8,7 @@
 # exists, this preset runs there with the ALE's cell in place of carrt's (README).
 #   python -m carrt.run planner=go_explore_ref_montezuma env=dual_hallway seed=0
 defaults:
-  - /schema/planner@_here_: go_explore  # its keys and their types
+  - /schema/planner@_here_: go_explore_ref  # its keys and their types
   - _self_
 _target_: carrt.planners.GoExplore
 name: go_explore_ref_montezuma
