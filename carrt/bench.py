@@ -708,7 +708,97 @@ def bench_compiled(budget: int = 20000, rounds: int = 3) -> None:
         )
 
 
+def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: int = 3) -> None:
+    """An Atari game's cost per iteration over ALE's own floor, measured side by side: the raw
+    ALE (4 frames of `act`; restore, 4 frames, clone: what any restoring search pays), the
+    contract's restore + step + snapshot (carrt.games.atari), and RRT and weighted RRT through
+    the contract (whole runs of `iterations`, per iteration)."""
+    from carrt.games.atari import AtariGame, make_problem
+    from carrt.games.cells import CellSpec
+    from carrt.games.weights import GameWeights
+    from carrt.planners import RRT
+
+    env_id = f"ALE/{game}-v5"
+    cell = CellSpec("montezuma", "montezuma") if game == "MontezumaRevenge" else None
+    cell = cell or CellSpec("downscaled", "downscaled")
+    sim = AtariGame(env_id, cell)
+    ale = sim.ale
+    rng = np.random.default_rng(0)
+    # emulator states as a tree holds them: reached by random actions from earlier ones
+    states = [sim.snapshot()]
+    while len(states) < 200:
+        sim.restore(states[int(rng.integers(len(states)))])
+        if not sim.step(int(rng.integers(sim.n_actions))):
+            states.append(sim.snapshot())
+    raw = [s[-1] for s in states]
+    picks = rng.integers(len(states), size=iterations).tolist()
+    acts = [sim.actions[a] for a in rng.integers(sim.n_actions, size=iterations).tolist()]
+
+    def frames_only(n: int) -> None:
+        for i in range(n):
+            if i % 100 == 0:  # now and then, so that no game ends on the way
+                ale.restoreState(raw[picks[i % iterations]])
+            for _ in range(4):
+                ale.act(acts[i % iterations])
+
+    def floor(n: int) -> None:
+        for i in range(n):
+            ale.restoreState(raw[picks[i % iterations]])
+            for _ in range(4):
+                ale.act(acts[i % iterations])
+            ale.cloneState()
+
+    def contract(n: int) -> None:
+        for i in range(n):
+            sim.restore(states[picks[i % iterations]])
+            sim.step(int(rng.integers(sim.n_actions)))
+            sim.snapshot()
+
+    env = {
+        "id": env_id,
+        "frameskip": 4,
+        "repeat_action_probability": 0.0,
+        "full_action_space": True,
+        "max_frames_per_episode": 108000,
+        "life_loss": "ends",
+    }
+    cell_cfg = {"name": cell.name, "kind": cell.kind}
+    planners = {
+        "rrt": lambda: RRT(GameWeights([1.0] * 18), name="rrt"),
+        "weighted_rrt": lambda: RRT(
+            GameWeights(
+                [0.04, 0.06, 0.10, 0.17, 0.17, 0.10]
+                + [0.03] * 4
+                + [0.02, 0.08, 0.08, 0.02]
+                + [0.01] * 4
+            ),
+            name="weighted_rrt",
+        ),
+    }
+
+    def planner_run(make: Callable[[], object]) -> Callable[[int], None]:
+        problem = make_problem(env, cell_cfg, 0)  # built once: a run starts from its start
+
+        def go(n: int) -> None:
+            make().explore(problem, np.random.default_rng(0), n)
+
+        return go
+
+    contenders = {
+        "ALE: 4 frames of act": (frames_only, iterations),
+        "ALE floor: restore + 4 frames + clone": (floor, iterations),
+        "AtariGame restore + step + snapshot": (contract, iterations),
+        **{f"{name} (a whole run)": (planner_run(m), iterations) for name, m in planners.items()},
+    }
+    t = interleaved(contenders, rounds)
+    base = t["ALE floor: restore + 4 frames + clone"]
+    print(f"atari: {game}, {iterations} iterations, median of {rounds} rounds, interleaved")
+    for name, sec in t.items():
+        print(f"  {name:40s} {sec * 1e6:9.1f} us/iteration   {sec / base:5.2f}x ALE's floor")
+
+
 SECTIONS: dict[str, Callable[[], None]] = {
+    "atari": bench_atari,
     "sim": bench_sim,
     "planners": bench_planners,
     "ca_rrt": bench_ca_rrt,

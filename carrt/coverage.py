@@ -7,7 +7,8 @@ matplotlib figure costs more than a short run. Draw it for any complete run dir 
     python -m carrt.coverage RUN_DIR [RUN_DIR ...]
 
 The map is rebuilt from the record's config (its env and instance), so the picture is the
-run's own.
+run's own. A game without ground truth (Atari, carrt.games) has no map to tint: its picture is
+its coverage curve, the cells found against the frames played (`draw_curve`).
 """
 
 from __future__ import annotations
@@ -100,9 +101,44 @@ def draw_run(run_dir: Path, problem, record: dict[str, Any], discoveries) -> Pat
     return path
 
 
+def draw_curve(run_dir: Path, record: dict[str, Any], discoveries) -> Path:
+    """`coverage.png` of a game's run: the cells found against the frames played (an iteration
+    is one action of `frameskip` frames; the seeding's finds count at 0)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    game = record["game"]
+    frameskip = record["config"]["env"]["frameskip"]
+    found = np.sort(np.array([int(row[0]) for row in discoveries], dtype=np.int64)) * frameskip
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    ax.step(
+        np.append(found, max(game["frames"], 1)),
+        np.append(np.arange(1, len(found) + 1), len(found)),
+        where="post",
+    )
+    ax.set_xlabel("frames")
+    ax.set_ylabel(f"cells found ({game['cell']})")
+    rooms = f", {game['rooms_found']} rooms" if game["rooms_found"] is not None else ""
+    ax.set_title(
+        f"{record['planner']} on {record['env_id']} seed {record['seed']}: "
+        f"{game['cells_found']} cells{rooms} in {game['frames']} frames",
+        fontsize=8,
+    )
+    fig.tight_layout()
+    path = Path(run_dir) / records.COVERAGE
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=100))
+    plt.close(fig)
+    return path
+
+
 def draw_run_dir(run_dir: Path) -> Path:
     """`coverage.png` of a complete run dir, its map rebuilt from the record's config."""
     record = records.read_record(run_dir)
+    if record.get("game"):
+        found = records.read_discoveries(run_dir).itertuples(index=False)
+        return draw_curve(run_dir, record, found)
     if "config" not in record:
         raise records.RecordError(f"{Path(run_dir) / records.RUN_JSON}: no config to rebuild from")
     config = record["config"]

@@ -64,12 +64,15 @@ def make_record(
     config_hash: str,
     regions: dict[str, dict[str, Any]] | None = None,
     bugs: list[dict[str, Any]] | None = None,
+    game: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The record of one run: what made it (its resolved config and its hash), what it found
     (`result`'s OUTCOME_KEYS and extras, and per region of the map its total, how many of it
     were found and when it saturated), what it cost, and its planted bugs (`bugs`: one entry
     per bug, `carrt.bugs.Monitor.report`: name, kind, where, `found_at`, `actions`; empty
-    without bugs)."""
+    without bugs). A run on a game without ground truth (Atari, carrt.games) has
+    `reachable_total` None and, in `game`, its frames, cells and rooms found, best score and
+    lives lost; a minigrid run's record has no `game` key."""
     return {
         "schema": SCHEMA,
         "env_id": env_id,
@@ -90,6 +93,7 @@ def make_record(
         "config": config,
         "extras": result.extras,
         "bugs": list(bugs or []),
+        **({"game": game} if game else {}),
     }
 
 
@@ -139,6 +143,36 @@ def write_discoveries(path: Path, rows: list[tuple[int, int, int]]) -> None:
     table = np.asarray(rows, dtype=np.int64).reshape(-1, len(DISCOVERY_COLUMNS))
     frame = pa.table({name: table[:, i] for i, name in enumerate(DISCOVERY_COLUMNS)})
     buffer = pa.BufferOutputStream()  # in memory: pyarrow's own file opening costs more
+    pq.write_table(frame, buffer)
+    data = buffer.getvalue().to_pybytes()
+    atomic_write(path, lambda tmp: tmp.write_bytes(data))
+
+
+CELL_COLUMNS = ("iteration", "cell")
+
+
+def cell_text(cell: Any) -> str:
+    """A cell as text: a tuple of ints as its numbers, a downscaled frame's bytes in hex."""
+    if isinstance(cell, bytes):
+        return cell.hex()
+    if isinstance(cell, tuple):
+        return ",".join(str(int(v)) for v in cell)
+    return str(cell)
+
+
+def write_cells(path: Path, rows: list[tuple[int, Any]]) -> None:
+    """A game's discoveries (carrt.games): one row per new cell, its iteration and the cell as
+    text (`cell_text`); the analysis reads their iterations as it reads positions'."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    frame = pa.table(
+        {
+            "iteration": pa.array([int(i) for i, _ in rows], type=pa.int64()),
+            "cell": pa.array([cell_text(c) for _, c in rows], type=pa.string()),
+        }
+    )
+    buffer = pa.BufferOutputStream()
     pq.write_table(frame, buffer)
     data = buffer.getvalue().to_pybytes()
     atomic_write(path, lambda tmp: tmp.write_bytes(data))

@@ -37,7 +37,8 @@ from omegaconf import DictConfig, OmegaConf
 from carrt import bugs, compiled, records, schema
 from carrt.checks import integer
 from carrt.cli import hydra_argv
-from carrt.coverage import draw_run
+from carrt.coverage import draw_curve, draw_run
+from carrt.games.contract import check_supports
 from carrt.planners.base import ExplorationResult, Problem
 from carrt.reach import reachable_positions
 from carrt.sim import Simulator
@@ -89,8 +90,17 @@ def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     data = {k: v for k, v in resolved(cfg).items() if k not in UNHASHED}
     if not bugs.kinds_of(data):
         data.pop("bug", None)
+    _drop_no_cell(data)
     text = json.dumps(data, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _drop_no_cell(data: dict[str, Any]) -> None:
+    """A config without a cell (every minigrid run: its cell is the agent's position) is hashed
+    as a config from before cells existed (`carrt.games`), so that every earlier run keeps its
+    hash."""
+    if data.get("cell", 0) is None:
+        data.pop("cell")
 
 
 # The ground truth of the maps a process has met: the planners of a sweep share a map.
@@ -127,6 +137,13 @@ def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     cfg = resolved(cfg)
     instance = integer("instance", cfg["instance"], minimum=0)
     env_id, kwargs = cfg["env"]["id"], cfg["env"]["kwargs"]
+    if is_game(cfg):
+        return _game_problem(cfg, instance)
+    if cfg.get("cell") is not None:
+        raise ValueError(
+            f"cell={cfg['cell'].get('name')} is not valid on env={cfg['env']['name']}: cells are "
+            "an Atari game's (env=atari); a minigrid game's cell is the agent's position"
+        )
     if bugs.kinds_of(cfg):
         return _bugged_problem(cfg, env_id, kwargs, instance)
     return Problem.make(
@@ -137,11 +154,87 @@ def build_problem(cfg: DictConfig | Mapping[str, Any]) -> Problem:
     )
 
 
+def is_game(cfg: Mapping[str, Any]) -> bool:
+    """Whether the config's env is an Atari game (carrt/games/conf/env/atari.yaml: its schema's
+    `game` key) rather than a minigrid map."""
+    return "game" in cfg["env"]
+
+
+def _game_problem(cfg: dict[str, Any], instance: int) -> Problem:
+    """An Atari game's problem (carrt.games.atari); planted bugs are minigrid's only."""
+    from carrt.games.atari import make_problem
+
+    if bugs.kinds_of(cfg):
+        raise ValueError(
+            f"bug={cfg['bug']['name']} is not valid on env={cfg['env']['name']}: planted bugs are "
+            "minigrid's; choose bug=none"
+        )
+    return make_problem(cfg["env"], cfg.get("cell"), instance)
+
+
+FIXED_PRIOR = "carrt.planners.FixedPrior"
+
+
+def game_planner_config(planner: DictConfig) -> DictConfig:
+    """A planner's config for a game beyond minigrid: its fixed action weights built as
+    `carrt.games.weights.GameWeights` (one per action of the game; minigrid's `FixedPrior`
+    validates its 7). The record keeps the config as composed."""
+    prior = planner.get("prior") if isinstance(planner, DictConfig) else None
+    if not isinstance(prior, DictConfig) or prior.get("_target_") != FIXED_PRIOR:
+        return planner
+    planner = planner.copy()
+    planner.prior._target_ = "carrt.games.weights.GameWeights"
+    return planner
+
+
+def check_planner(planner: Any, problem: Problem) -> None:
+    """One line (a ValueError) when the planner cannot run on the problem's game: its kind, its
+    ground truth, its position (carrt.games.contract), or sticky actions under a planner that
+    restores states."""
+    game = problem.sim
+    check_supports(planner, game, problem.reachable is not None)
+    name = getattr(planner, "name", type(planner).__name__)
+    sticky = getattr(game, "repeat_action_probability", 0.0)
+    if sticky and getattr(planner, "restores", True):
+        raise ValueError(
+            f"env.repeat_action_probability={sticky} is not valid under planner {name}, which "
+            "restores states: the ALE state does not hold the last action that sticky actions "
+            "repeat, so a restored state does not step as it did; choose 0.0"
+        )
+    if getattr(planner, "needs_position", False) and not getattr(game, "has_position", True):
+        raise ValueError(
+            f"planner {name} samples positions, and carrt knows no player position of "
+            f"{problem.env_id}: it runs on env.game= MontezumaRevenge, Pitfall, Venture, "
+            "PrivateEye, Freeway"
+        )
+
+
+def game_outcomes(problem: Problem, result: ExplorationResult) -> dict[str, Any]:
+    """What an Atari run's record holds beside a minigrid run's: the frames, the cells found,
+    the rooms found (where the game has a room byte), the best score and the lives lost."""
+    game = problem.sim
+    if getattr(game, "kind", "minigrid") == "minigrid":
+        return {}
+    rooms = sorted(game.rooms.items(), key=lambda kv: (kv[1], str(kv[0])))
+    return {
+        "game": game.name,
+        "cell": game.cell_spec.name,
+        "frames": result.env_steps * game.frameskip,
+        "cells_found": result.positions_found,
+        "rooms_found": len(rooms) if game.has_rooms else None,
+        # each room with the env step that first reached it (Montezuma's: [level, room])
+        "rooms": [[list(r) if isinstance(r, tuple) else r, step] for r, step in rooms],
+        "best_score": game.best_score,
+        "lives_lost": game.lives_lost,
+    }
+
+
 def region_outcomes(problem: Problem, discoveries: list[tuple[int, int, int]]) -> dict:
     """Per region the map names (`regions()` of the env, e.g. Distractors' hallways without
     the distractor doors): its reachable total, how many of it were found, and the iteration
     at which the last was (None while some are missing)."""
-    named = getattr(problem.sim.env.unwrapped, "regions", None)
+    env = getattr(problem.sim, "env", None)
+    named = getattr(env.unwrapped, "regions", None) if env is not None else None
     out = {}
     for name, cells in (named() if callable(named) else {}).items():
         target = frozenset(cells) & problem.reachable
@@ -180,7 +273,11 @@ def explore(
     budget = integer("budget", cfg["budget"], minimum=1)
     seed = integer("seed", cfg["seed"], minimum=0)
     problem = build_problem(cfg)
-    planner = hydra.utils.instantiate(_planner_config(cfg["planner"]), _convert_="all")
+    planner_cfg = _planner_config(cfg["planner"])
+    if problem.reachable is None:
+        planner_cfg = game_planner_config(planner_cfg)
+    planner = hydra.utils.instantiate(planner_cfg, _convert_="all")
+    check_planner(planner, problem)
     bar = None
     if show_progress:
         from tqdm import tqdm
@@ -191,7 +288,8 @@ def explore(
 
     def progress(done: int, found: int) -> None:
         bar.n = done
-        bar.set_postfix(found=f"{found}/{len(problem.reachable)}", refresh=False)
+        total = "" if problem.reachable is None else f"/{len(problem.reachable)}"
+        bar.set_postfix(found=f"{found}{total}", refresh=False)
         bar.refresh()
 
     # What exists now (torch, the policy, the problem) lives as long as the process's runs: out
@@ -275,7 +373,7 @@ def run(
         config=cfg,
         env_id=problem.env_id,
         instance=problem.instance,
-        reachable_total=len(problem.reachable),
+        reachable_total=len(problem.reachable) if problem.reachable is not None else None,
         result=result,
         wall_s=wall,
         # the process's peak so far: in a reused worker it covers its earlier jobs too
@@ -284,11 +382,17 @@ def run(
         config_hash=digest,
         regions=region_outcomes(problem, result.discoveries),
         bugs=problem.monitor.report() if problem.monitor is not None else [],
+        game=game_outcomes(problem, result),
     )
     run_dir.mkdir(parents=True, exist_ok=True)
-    records.write_discoveries(run_dir / records.DISCOVERIES, result.discoveries)
-    if coverage:
-        draw_run(run_dir, problem, record, result.discoveries)
+    if problem.reachable is None:  # a game's cells (carrt.games)
+        records.write_cells(run_dir / records.DISCOVERIES, result.discoveries)
+        if coverage:
+            draw_curve(run_dir, record, result.discoveries)
+    else:
+        records.write_discoveries(run_dir / records.DISCOVERIES, result.discoveries)
+        if coverage:
+            draw_run(run_dir, problem, record, result.discoveries)
     records.write_json(run_dir / records.RUN_JSON, record)  # last: marks the dir complete
     return record
 
@@ -296,6 +400,8 @@ def run(
 def summary_line(record: dict[str, Any], run_dir: Path) -> str:
     if record.get("resumed"):
         return f"complete already, not run again: {run_dir / records.RUN_JSON}"
+    if record.get("game"):
+        return game_summary_line(record, run_dir)
     sat = record["saturated_at"]
     saturated = f"saturated at iteration {sat}" if sat is not None else "not saturated"
     picture = run_dir / records.COVERAGE
@@ -311,6 +417,18 @@ def summary_line(record: dict[str, Any], run_dir: Path) -> str:
         f"{record['planner']} on {record['env_id']} instance {record['instance']} seed "
         f"{record['seed']}: {record['positions_found']}/{record['reachable_total']} positions, "
         f"{saturated} (budget {record['budget']}), {bugs_found}{record['env_steps']} env steps, "
+        f"{record['wall_s']:.2f} s -> {picture if picture.exists() else run_dir}"
+    )
+
+
+def game_summary_line(record: dict[str, Any], run_dir: Path) -> str:
+    g = record["game"]
+    rooms = f"{g['rooms_found']} rooms, " if g["rooms_found"] is not None else ""
+    picture = run_dir / records.COVERAGE
+    return (
+        f"{record['planner']} on {record['env_id']} seed {record['seed']}: "
+        f"{g['cells_found']} cells ({g['cell']}), {rooms}best score {g['best_score']:g}, "
+        f"{g['lives_lost']} lives lost, {record['iterations']} iterations ({g['frames']} frames), "
         f"{record['wall_s']:.2f} s -> {picture if picture.exists() else run_dir}"
     )
 

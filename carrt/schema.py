@@ -44,6 +44,10 @@ class CarrtConfig:
     weights: Any = MISSING
     rules: Any = MISSING
     bug: Any = MISSING
+    # The cell a game's coverage counts (carrt/games/conf/cell/*.yaml, `cell=`); None on minigrid,
+    # whose cell is the agent's position. A config without one is hashed as before cells
+    # existed (carrt.run.config_hash), so that every minigrid run keeps its hash.
+    cell: Any = None
 
 
 @dataclass
@@ -189,6 +193,33 @@ class EnvConfig:
 
 
 @dataclass
+class AtariEnvConfig(EnvConfig):
+    """carrt/games/conf/env/atari.yaml: an Atari game of the Arcade Learning Environment
+    (carrt.games.atari). Its own schema, so that a minigrid env's config holds none of its keys
+    (and keeps its hash)."""
+
+    game: str = MISSING
+    frameskip: int = MISSING
+    repeat_action_probability: float = MISSING
+    full_action_space: bool = MISSING
+    max_frames_per_episode: int = MISSING
+    life_loss: str = MISSING  # ends | continues
+
+
+@dataclass
+class CellConfig:
+    """carrt/games/conf/cell/*.yaml: what a game's coverage counts (carrt.games.cells)."""
+
+    name: str = MISSING
+    kind: str = MISSING
+    x_bin: int = MISSING
+    y_bin: int = MISSING
+    width: int = MISSING
+    height: int = MISSING
+    levels: int = MISSING
+
+
+@dataclass
 class RulesConfig:
     """conf/rules/*.yaml: the env rules, ours or the authors' (carrt.envs.base.RULES)."""
 
@@ -253,6 +284,8 @@ SCHEMAS = {
     ("schema/demo", "demo"): DemoConfig,
     ("schema/bc", "bc"): BCConfig,
     ("schema/env", "env"): EnvConfig,
+    ("schema/env", "atari"): AtariEnvConfig,
+    ("schema/cell", "cell"): CellConfig,
     ("schema/rules", "rules"): RulesConfig,
     ("schema/smoothing", "laplace"): LaplaceConfig,
     ("schema/smoothing", "none"): NoSmoothingConfig,

@@ -57,6 +57,7 @@ hydra:
   # experiments/figure/<name>.yaml, selected with +figure=<name>
   searchpath:
     - file://experiments
+    - pkg://carrt.games.conf
   run:
     dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${planner.name}_s${seed}
   sweep:

@@ -1,15 +1,15 @@
 """What every planner is given and what it returns.
 
-A planner never knows about Hydra, files or plots: it gets a `Problem` (a simulator on one map
-instance, and the ground truth only to know when it has saturated), a random generator and a
-budget, and returns an `ExplorationResult`.
+A planner never knows about Hydra, files or plots: it gets a `Problem` (a game on one instance,
+behind the game contract of `carrt.games.contract`, and the ground truth only to know when it has
+saturated), a random generator and a budget, and returns an `ExplorationResult`.
 """
 
 from __future__ import annotations
 
 import functools
 import gc
-from collections.abc import Callable
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -17,9 +17,10 @@ import gymnasium as gym
 import numpy as np
 
 from carrt.checks import integer
+from carrt.games.minigrid import MinigridGame
 from carrt.reach import reachable_positions
 from carrt.sim import Simulator
-from carrt.state import Position, State
+from carrt.state import Position, State, position
 
 # called as progress(iterations_done, positions_found)
 Progress = Callable[[int, int], None]
@@ -29,7 +30,10 @@ GroundTruth = Callable[[gym.Env], frozenset[Position]]
 
 @dataclass
 class Problem:
-    """One exploration problem: a map instance behind a simulator at its start state."""
+    """One exploration problem: a game instance at its start state.
+
+    `sim` is the game (`carrt.games.contract.Game`: on minigrid the Simulator); `cell` its
+    coverage unit, what the discoveries count (minigrid: the position)."""
 
     sim: Simulator
     env_id: str
@@ -44,10 +48,16 @@ class Problem:
     # iteration, path)` when a step raises `carrt.sim.GameCrash`; `path` is a callable giving
     # the actions from `start` to that state. Both return True once every bug is found.
     monitor: Any = None
+    # the coverage unit of a state (the contract's `cell`): the agent's position on minigrid
+    cell: Callable[[Any], Hashable] = position
 
     def __post_init__(self) -> None:
         if self.start is None:
             self.start = self.sim.snapshot()
+
+    def discoveries(self) -> Discoveries:
+        """What a planner records its finds in: new positions against the ground truth."""
+        return Discoveries(self.reachable)
 
     @classmethod
     def make(
@@ -62,7 +72,7 @@ class Problem:
         `kwargs`) on instance `instance` (minigrid's seed of the map), with its ground truth
         (`ground_truth(env)`: by default the exact search of `carrt.reach`; None for none).
         """
-        sim = Simulator.make(env_id, instance, **kwargs)
+        sim = MinigridGame.make(env_id, instance, **kwargs)
         reachable = ground_truth(sim.env) if ground_truth is not None else None
         return cls(sim=sim, env_id=env_id, instance=instance, reachable=reachable)
 
@@ -123,6 +133,21 @@ class Discoveries:
 
     def __len__(self) -> int:
         return len(self.seen)
+
+
+class CellDiscoveries(Discoveries):
+    """Newly reached cells of a game without ground truth (an Atari game's, carrt.games.cells),
+    each with the iteration that reached it: rows (iteration, cell). Never saturated: a run
+    reports its coverage at the budget."""
+
+    def __init__(self) -> None:
+        super().__init__(None)
+
+    def record(self, cell: Hashable, iteration: int) -> bool:
+        if cell not in self.seen:
+            self.seen.add(cell)
+            self.rows.append((iteration, cell))
+        return False
 
 
 def collector_paused(explore: Callable) -> Callable:

@@ -50,6 +50,10 @@ class Oracle:
         self.name = name
         self.max_states = max_states
 
+    # it knows the map: it needs the game's ground truth (carrt.games.contract), and a game
+    # without one (Atari) is refused in one line
+    needs_ground_truth = True
+
     @collector_paused
     def explore(
         self,

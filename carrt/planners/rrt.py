@@ -9,14 +9,20 @@ draws the random point, the `nearest` index finds the tree's node nearest to it,
 
 One iteration = one expansion = one `step` from a restored node. Seeding steps are not
 iterations but are counted in `env_steps`.
+
+The loop asks its game only the contract's verbs (`carrt.games.contract`): restore, step,
+snapshot, a state's position (its first two fields) and its cell, so that it runs on minigrid
+and on Atari alike. On a game whose actions are not minigrid's 7, its fixed weights are
+`carrt.games.weights.GameWeights`, fitted to the game's actions (`fit_prior`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from carrt.games.contract import ATARI, MINIGRID
+from carrt.games.weights import GameWeights
 from carrt.planners.base import (
-    Discoveries,
     ExplorationResult,
     Problem,
     Progress,
@@ -28,7 +34,7 @@ from carrt.planners.samplers import BoxSampler, Sampler
 from carrt.planners.seeders import RootSeeder, Seeder
 from carrt.planners.tree import NearestNeighbors, PositionIndex, Tree
 from carrt.sim import GameCrash
-from carrt.state import position
+from carrt.state import N_ACTIONS
 
 # random numbers are drawn in blocks: one numpy call per block, not four per iteration
 BLOCK = 4096
@@ -40,6 +46,14 @@ def _check(name: str, value: object, kind: type) -> object:
             f"{name}={value!r} is not valid: it must be a {kind.__module__}.{kind.__name__}"
         )
     return value
+
+
+def fit_prior(prior: Prior, n_actions: int, planner: str) -> Prior:
+    """The prior over a game's `n_actions` actions: `prior` itself but for a game's fixed
+    weights (`carrt.games.weights.GameWeights`), fitted to the game's action count."""
+    if isinstance(prior, GameWeights):
+        return prior.fit(n_actions, planner)
+    return prior
 
 
 class RRT:
@@ -73,6 +87,17 @@ class RRT:
         self.dedupe = _check("dedupe", dedupe, bool)
         self.name = name
 
+    # it samples points of the game's plane: a game must give a position (carrt.games.contract)
+    needs_position = True
+
+    def games(self) -> tuple[str, ...]:
+        """The game kinds it runs on (carrt.games.contract): every game with a fixed prior and
+        the start alone; minigrid only with a demonstration or a cloned policy (their views
+        and demonstrations are minigrid's, for now)."""
+        fixed = type(self.prior) in (FixedPrior, GameWeights)
+        plain = fixed and type(self.seeder) is RootSeeder
+        return (MINIGRID, ATARI) if plain else (MINIGRID,)
+
     @collector_paused
     def explore(
         self,
@@ -85,15 +110,17 @@ class RRT:
         budget = check_budget(budget)
         sim = problem.sim
         steps_before = sim.steps
-        prior, sampler = self.prior, self.sampler
+        prior = fit_prior(self.prior, getattr(sim, "n_actions", N_ACTIONS), self.name)
+        sampler = self.sampler
         self.nearest.clear()
-        tree, found = Tree(self.nearest, self.dedupe), Discoveries(problem.reachable)
+        tree, found = Tree(self.nearest, self.dedupe), problem.discoveries()
+        cell = problem.cell  # the coverage unit (minigrid: the position)
 
         # visited <- {initial_config}
         root = problem.start
         sim.restore(root)
         tree.add(root, parent=-1)
-        found.record(position(root), 0)
+        found.record(cell(root), 0)
         if problem.monitor is not None:
             problem.monitor.check(root, 0, list)
         prior.start(problem)  # before seeding: a seeder may draw from the prior
@@ -138,7 +165,7 @@ class RRT:
                 child = snapshot()
                 new = add(child, node, not terminal, action)
                 if new is not None:  # a new state
-                    if record(position(child), iteration) and stop_saturated:
+                    if record(cell(child), iteration) and stop_saturated:
                         done = True  # every reachable position found
                         break
                     if check is not None and check(child, iteration, lambda n=new: tree.path(n)):

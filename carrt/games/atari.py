@@ -1,0 +1,394 @@
+"""Atari games through the Arcade Learning Environment: the game contract over `ALEInterface`.
+
+`AtariGame` answers the contract's verbs (carrt.games.contract) with ALE's own: a snapshot is
+`cloneState` (the whole emulator: restores are exact), a step is one action repeated for
+`frameskip` frames (4, as gymnasium's `ALE/<Game>-v5`: its `step` calls `ale.act` once a frame
+and sums the rewards, and so does this, so that a path found here replays through gymnasium's
+`env.step`), and the cell is the configured one (carrt.games.cells). Built on `ALEInterface`
+directly, not on gymnasium's env: its `step` renders an observation per step that a planner
+never reads.
+
+Sticky actions are refused under a restoring planner (every planner here restores): with
+`repeat_action_probability` > 0 the ALE repeats the previous action at random, and the state
+`cloneState` gives does not hold that action, so a restored state does not step as the original
+did.
+
+**A state** is a `Snapshot`: `(x, y, key, cell, score, lives, dying, ale_state)`. Its first two
+fields are its position for RRT's sampler (the contract's layout); `key` is what tells two
+states apart; `cell` its coverage unit; `score` the reward summed along its path.
+
+**What is kept (memory).** An emulator state is about 8 KB, and a 2M-frame run makes 500,000
+expansions: a tree that kept each would need 4 GB. So two states are the same node when they
+agree on `key`, the game's exact position variables read from RAM (Montezuma: level, room,
+inventory, the player's x, y and direction, lives; a game of `GAMES`: its room, x, y, lives),
+and the tree keeps the first state to reach each key, as it keeps the first of equal states on
+minigrid. That bounds the tree by the positions the player can stand on, not by the iterations,
+as Go-Explore bounds its archive by keeping one state per cell (its cells are coarser: a tree
+keyed by cells could not grow, since one action seldom leaves a cell). A game that carrt knows
+no position of (`env.id=ALE/<Game>-v5` outside `GAMES`) has its cell as its key and no position:
+the planners that sample positions refuse it.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from carrt.games.cells import CellSpec, cell_function
+from carrt.games.contract import ATARI, NoView
+from carrt.planners.base import CellDiscoveries, Problem
+
+ROOM_SIZE = 256  # a room's square in the sampling box: a RAM coordinate is one byte
+
+# Montezuma's level 1: the rooms' places in the pyramid (Go-Explore's PYRAMID,
+# robustified/goexplore_py/montezuma_env.py lines 61-66), row by row from the top.
+PYRAMID = (
+    (-1, -1, -1, 0, 1, 2, -1, -1, -1),
+    (-1, -1, 3, 4, 5, 6, 7, -1, -1),
+    (-1, 8, 9, 10, 11, 12, 13, 14, -1),
+    (15, 16, 17, 18, 19, 20, 21, 22, 23),
+)
+PYRAMID_XY = {
+    room: (c, r) for r, row in enumerate(PYRAMID) for c, room in enumerate(row) if room >= 0
+}
+
+
+@dataclass(frozen=True)
+class GameSpec:
+    """What carrt knows of a game's RAM (addresses from AtariARI, atariari/benchmark/
+    ram_annotations.py, and Go-Explore, carrt/games/cells.py), None where it knows nothing."""
+
+    name: str  # the gymnasium name, ALE/<name>-v5
+    x: int | None = None
+    y: int | None = None
+    room: int | None = None
+    level: int | None = None
+    inventory: int | None = None
+    direction: int | None = None
+    # a byte that is non-zero while the player dies, before the lives counter drops (Go-Explore's
+    # `is_ram_death`: `self.ram[55] != 0`, robustified/goexplore_py/montezuma_env.py line 284)
+    death: int | None = None
+    # where a room lies in the sampling box, in rooms (column, row); rooms side by side by
+    # default, in `rooms` columns
+    layout: dict[int, tuple[int, int]] | None = None
+    rooms: int = 1
+    # the y byte counts upwards (Montezuma): the box's y is flipped, so that a room below is
+    # below
+    y_up: bool = False
+    default_cell: str = "downscaled"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def has_position(self) -> bool:
+        return self.y is not None
+
+    @property
+    def has_rooms(self) -> bool:
+        return self.room is not None
+
+    @property
+    def cell_kinds(self) -> tuple[str, ...]:
+        kinds = []
+        if self.level is not None and self.inventory is not None:
+            kinds.append("montezuma")
+        if self.room is not None:
+            kinds.append("room")
+        return (*kinds, "downscaled")
+
+
+# The games carrt knows the RAM of (`env.game=`); any other ALE game runs by `env.id`.
+GAMES: dict[str, GameSpec] = {
+    g.name: g
+    for g in (
+        GameSpec(
+            "MontezumaRevenge",
+            x=42,
+            y=43,
+            room=3,
+            level=57,
+            inventory=65,
+            direction=52,
+            death=55,
+            layout=PYRAMID_XY,
+            rooms=9,
+            y_up=True,
+            default_cell="montezuma",
+        ),
+        # Pitfall has no room byte carrt knows (Go-Explore counts its rooms by the player's
+        # jumps across the screen's edge, robustified/goexplore_py/pitfall_env.py)
+        GameSpec("Pitfall", x=97, y=105),
+        # Venture's rooms: 0-9 (AtariARI: current_room=90, "0 to 9")
+        GameSpec("Venture", x=85, y=26, room=90, rooms=10),
+        # Private Eye's room byte (AtariARI: room_number=92) took 0-15 walking right from the
+        # start; the box holds 32 rooms side by side
+        GameSpec("PrivateEye", x=63, y=86, room=92, rooms=32),
+        # Freeway: the chicken only crosses (AtariARI: player_y=14); its x never changes
+        GameSpec("Freeway", y=14),
+    )
+}
+
+
+def ale_games() -> list[str]:
+    """Every game gymnasium registers as ALE/<Game>-v5."""
+    import ale_py
+    import gymnasium as gym
+
+    gym.register_envs(ale_py)
+    return sorted(
+        k.split("/", 1)[1][: -len("-v5")]
+        for k in gym.registry
+        if k.startswith("ALE/") and k.endswith("-v5")
+    )
+
+
+def rom_of(env_id: str) -> tuple[str, str]:
+    """(game name, ALE rom id) of `ALE/<Game>-v5`; a ValueError naming the valid choices."""
+    import ale_py
+    import gymnasium as gym
+
+    gym.register_envs(ale_py)
+    spec = gym.registry.get(env_id) if isinstance(env_id, str) else None
+    if spec is None or not env_id.startswith("ALE/") or "game" not in spec.kwargs:
+        games = ale_games()
+        name = str(env_id).removeprefix("ALE/").removesuffix("-v5")
+        near = difflib.get_close_matches(name, games, n=3, cutoff=0.6)
+        hint = f"did you mean {', '.join(near)}? " if near else ""
+        raise ValueError(
+            f"env.id={env_id!r} is not an ALE game: {hint}choose env.game= one of "
+            f"{', '.join(GAMES)} (carrt knows their RAM), or env.id=ALE/<Game>-v5 for any of "
+            f"ALE's {len(games)} games (e.g. ALE/Breakout-v5)"
+        )
+    return env_id.removeprefix("ALE/").removesuffix("-v5"), spec.kwargs["game"]
+
+
+class Snapshot(tuple):
+    """A state: (x, y, key, cell, score, lives, dying, ale_state). Two snapshots are equal when
+    their keys are (the module's docstring: what is kept)."""
+
+    __slots__ = ()
+
+    def __hash__(self) -> int:
+        return hash(self[2])
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Snapshot) and self[2] == other[2]
+
+    def __ne__(self, other: object) -> bool:
+        return not self.__eq__(other)
+
+
+X, Y, KEY, CELL, SCORE, LIVES, DYING, ALE_STATE = range(8)
+
+
+class AtariGame:
+    """An ALE game behind the game contract (module docstring)."""
+
+    kind = ATARI
+
+    def __init__(
+        self,
+        env_id: str,
+        cell: CellSpec,
+        seed: int = 0,
+        *,
+        frameskip: int = 4,
+        repeat_action_probability: float = 0.0,
+        full_action_space: bool = True,
+        max_frames_per_episode: int = 108000,
+        life_loss: str = "ends",
+    ):
+        from ale_py import ALEInterface, LoggerMode, roms
+
+        self.env_id = env_id
+        self.name, rom = rom_of(env_id)
+        self.spec = GAMES.get(self.name, GameSpec(self.name))
+        if life_loss not in ("ends", "continues"):
+            raise ValueError(
+                f"env.life_loss={life_loss!r} is not valid: choose ends (a state that lost a "
+                "life is not expanded, as Go-Explore ends an attempt at a death) or continues"
+            )
+        if int(frameskip) < 1:
+            raise ValueError(f"env.frameskip={frameskip!r} is not valid: it must be 1 or more")
+        self.cell_spec = cell
+        self._cell = cell_function(cell, self.spec)
+        self.frameskip = int(frameskip)
+        self.repeat_action_probability = float(repeat_action_probability)
+        self.life_loss_ends = life_loss == "ends"
+        ALEInterface.setLoggerMode(LoggerMode.Error)
+        ale = self.ale = ALEInterface()
+        ale.setInt("random_seed", int(seed))
+        ale.setFloat("repeat_action_probability", self.repeat_action_probability)
+        ale.setInt("max_num_frames_per_episode", int(max_frames_per_episode))
+        ale.loadROM(roms.get_rom_path(rom))
+        actions = ale.getLegalActionSet() if full_action_space else ale.getMinimalActionSet()
+        self.actions = tuple(actions)
+        self.n_actions = len(self.actions)
+        self.action_names = tuple(a.name for a in self.actions)
+        self.steps = 0
+        self.lives_lost = 0
+        spec = self.spec
+        rows = 1 + max(r for _, r in spec.layout.values()) if spec.layout else 1
+        self.width = float(ROOM_SIZE * (spec.rooms if spec.has_rooms else 1))
+        self.height = float(ROOM_SIZE * rows)
+        self._position = self._position_function()
+        self._key = self._key_function()
+        self._state: Snapshot | None = None
+        self._pending: tuple | None = None
+        self.reset()
+
+    # -- what the RAM says -----------------------------------------------------------------------
+
+    def _position_function(self) -> Callable[[np.ndarray], tuple[int, int]]:
+        spec = self.spec
+        if not spec.has_position:
+            return lambda ram: (0, 0)
+        x, y, room = spec.x, spec.y, spec.room
+        flip = spec.y_up
+        layout = spec.layout
+
+        def position(ram: np.ndarray) -> tuple[int, int]:
+            px = int(ram[x]) if x is not None else 0
+            py = int(ram[y])
+            if flip:
+                py = ROOM_SIZE - 1 - py
+            if room is None:
+                return px, py
+            r = int(ram[room])
+            col, row = layout.get(r, (0, 0)) if layout is not None else (r, 0)
+            return col * ROOM_SIZE + px, row * ROOM_SIZE + py
+
+        return position
+
+    def _key_function(self) -> Callable[[np.ndarray, Any], Any] | None:
+        spec = self.spec
+        if not spec.has_position:
+            return None  # the cell is the key
+        fields = tuple(
+            a
+            for a in (spec.level, spec.room, spec.inventory, spec.x, spec.y, spec.direction)
+            if a is not None
+        )
+        return lambda ram, lives: (ram[list(fields)].tobytes(), lives)
+
+    @property
+    def has_position(self) -> bool:
+        return self.spec.has_position
+
+    @property
+    def has_rooms(self) -> bool:
+        return self.spec.has_rooms
+
+    def _room_of(self, ram: np.ndarray) -> Any:
+        spec = self.spec
+        if spec.level is not None:
+            return (int(ram[spec.level]), int(ram[spec.room]))
+        return int(ram[spec.room])
+
+    # -- the contract ----------------------------------------------------------------------------
+
+    @property
+    def frames(self) -> int:
+        return self.steps * self.frameskip
+
+    def reset(self) -> Snapshot:
+        self.ale.reset_game()
+        ram = self.ale.getRAM()
+        # every room any step reached (Montezuma: (level, room)), with the step that first did,
+        # and the best score of any state reached: the record's rooms and best score
+        self.rooms: dict[Any, int] = {self._room_of(ram): self.steps} if self.has_rooms else {}
+        self.best_score = 0.0
+        self._state = self._make(ram, 0.0, self.ale.lives(), False)
+        return self._state
+
+    def _make(self, ram: np.ndarray, score: float, lives: int, dying: bool) -> Snapshot:
+        x, y = self._position(ram)
+        cell = self._cell(ram, self.ale)
+        key = self._key(ram, lives) if self._key is not None else cell
+        return Snapshot((x, y, key, cell, score, lives, dying, self.ale.cloneState()))
+
+    def snapshot(self) -> Snapshot:
+        if self._state is None:
+            ram, score, lives, dying = self._pending
+            self._state = self._make(ram, score, lives, dying)
+        return self._state
+
+    def restore(self, state: Snapshot) -> None:
+        if state is not self._state:
+            self.ale.restoreState(state[ALE_STATE])
+            self._state = state
+            self._pending = None
+
+    def step(self, action: int) -> bool:
+        """One action for `frameskip` frames; True when the game is over, or a life was lost
+        and `life_loss` is `ends`."""
+        ale, a = self.ale, self.actions[action]
+        reward = 0
+        for _ in range(self.frameskip):
+            reward += ale.act(a)
+        self.steps += 1
+        parent = self._state if self._state is not None else self._pending_state()
+        ram = ale.getRAM()
+        lives = ale.lives()
+        death = self.spec.death
+        dying = bool(ram[death]) if death is not None else False
+        lost = lives < parent[LIVES] or (dying and not parent[DYING])
+        if lost:
+            self.lives_lost += 1
+        score = parent[SCORE] + reward
+        if score > self.best_score:
+            self.best_score = score
+        if self.spec.room is not None:
+            room = self._room_of(ram)
+            if room not in self.rooms:
+                self.rooms[room] = self.steps
+        self._pending = (ram, score, lives, dying)
+        self._state = None
+        return ale.game_over() or (lost and self.life_loss_ends)
+
+    def _pending_state(self) -> tuple:
+        ram, score, lives, dying = self._pending
+        return (0, 0, None, None, score, lives, dying, None)
+
+    def cell(self, state: Snapshot) -> Any:
+        return state[CELL]
+
+    def ground_truth(self) -> None:
+        return None  # an Atari game cannot say which cells are reachable
+
+    def first_person_view(self) -> np.ndarray:
+        raise NoView(f"{self.name} has no first-person view for a cloned policy yet")
+
+    def frame(self) -> np.ndarray:
+        """The current screen, RGB."""
+        return self.ale.getScreenRGB()
+
+
+class AtariProblem(Problem):
+    """A problem on an Atari game: no ground truth; its discoveries are cells."""
+
+    def discoveries(self) -> CellDiscoveries:
+        return CellDiscoveries()
+
+
+def make_problem(env: dict[str, Any], cell: dict[str, Any] | None, instance: int) -> Any:
+    """The exploration problem of an `env=atari` config (carrt/games/conf/env/atari.yaml) and
+    its `cell=` config, on ALE seed `instance`; bad input is one ValueError naming it."""
+    if cell is None:
+        raise ValueError("an Atari game needs a cell: choose cell=montezuma, room or downscaled")
+    game = AtariGame(
+        env["id"],
+        CellSpec.from_config(cell),
+        instance,
+        frameskip=env["frameskip"],
+        repeat_action_probability=env["repeat_action_probability"],
+        full_action_space=env["full_action_space"],
+        max_frames_per_episode=env["max_frames_per_episode"],
+        life_loss=env["life_loss"],
+    )
+    return AtariProblem(
+        sim=game, env_id=env["id"], instance=instance, reachable=None, cell=game.cell
+    )

@@ -1,0 +1,270 @@
+"""The game contract (carrt.games) on both of its games: minigrid and Atari through the ALE."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+
+from carrt import records
+from carrt.analysis.runs import read_run
+from carrt.games.atari import GAMES, AtariGame, Snapshot
+from carrt.games.cells import KEY_BITS, CellSpec
+from carrt.games.contract import Game
+from carrt.games.minigrid import MinigridGame
+from carrt.planners import Problem
+from carrt.run import config_hash, explore, resolved, run
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+MONTEZUMA = "ALE/MontezumaRevenge-v5"
+
+
+def cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        return compose(
+            config_name="config",
+            overrides=["env=atari", "budget=200", "progress=false", *overrides],
+        )
+
+
+def cell(kind: str) -> CellSpec:
+    return CellSpec(kind, kind)
+
+
+@pytest.fixture(scope="module")
+def montezuma() -> AtariGame:
+    return AtariGame(MONTEZUMA, cell("montezuma"))
+
+
+def test_both_games_answer_the_contract(montezuma):
+    problem = Problem.make("CARRT/DualHallway-v0", 0)
+    assert isinstance(problem.sim, MinigridGame)
+    for game in (problem.sim, montezuma):
+        assert isinstance(game, Game)
+        state = game.snapshot()
+        assert state[:2] == (state[0], state[1]) and 0 <= state[0] < game.width
+        assert 0 <= state[1] < game.height
+    assert problem.sim.n_actions == 7 and montezuma.n_actions == 18
+    assert problem.sim.cell(problem.start) == problem.start[:2]
+    assert montezuma.ground_truth() is None and problem.sim.ground_truth() == problem.reachable
+
+
+def test_an_atari_restore_is_exact(montezuma):
+    start = montezuma.reset()
+    actions = np.random.default_rng(0).integers(18, size=300)
+
+    def trace() -> list:
+        montezuma.restore(start)
+        out = []
+        for a in actions:
+            terminal = montezuma.step(int(a))
+            s = montezuma.snapshot()
+            out.append((s[0], s[1], s[3], s[4], terminal, montezuma.ale.getRAM().tobytes()))
+        return out
+
+    first = trace()
+    assert len({row[:2] for row in first}) > 5  # it moved
+    assert trace() == first
+
+
+def test_a_step_is_gymnasiums_v5_step(montezuma):
+    """A path played here and through gymnasium's ALE/MontezumaRevenge-v5 (frameskip 4, sticky
+    actions off, the full action space) passes through the same RAM and rewards."""
+    import ale_py
+
+    gym.register_envs(ale_py)
+    env = gym.make(MONTEZUMA, repeat_action_probability=0.0, full_action_space=True)
+    env.reset(seed=0)
+    montezuma.reset()
+    for a in np.random.default_rng(1).integers(18, size=200):
+        _, reward, terminated, truncated, _ = env.step(int(a))
+        before = montezuma.snapshot()[4]
+        montezuma.step(int(a))
+        after = montezuma.snapshot()
+        assert np.array_equal(env.unwrapped.ale.getRAM(), montezuma.ale.getRAM())
+        assert after[4] - before == reward
+        if terminated or truncated:
+            break
+    env.close()
+
+
+def test_the_montezuma_cell_reads_gos_ram_fields(montezuma):
+    start = montezuma.reset()
+    ram = montezuma.ale.getRAM()
+    assert start[3] == (ram[57], ram[3], ram[65] & KEY_BITS, ram[42] // 8, ram[43] // 16)
+    assert start[3][:3] == (0, 1, 0)  # level 0, room 1 (Go-Explore's start room), no key
+
+
+def test_the_downscaled_cell_is_11_by_8_in_8_levels():
+    game = AtariGame("ALE/Pitfall-v5", cell("downscaled"))
+    frame = np.frombuffer(game.snapshot()[3], dtype=np.uint8)
+    assert frame.size == 88 and frame.max() <= 8 and len(set(frame.tolist())) > 1
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kind", "words"),
+    [
+        ("ALE/Pitfall-v5", "room", ["cell=room", "Pitfall", "downscaled"]),
+        ("ALE/Venture-v5", "montezuma", ["cell=montezuma", "Venture", "room, downscaled"]),
+    ],
+)
+def test_a_cell_the_game_cannot_give_is_refused(env_id, kind, words):
+    with pytest.raises(ValueError) as e:
+        AtariGame(env_id, cell(kind))
+    assert all(w in str(e.value) for w in words), str(e.value)
+
+
+def test_states_are_kept_once_per_key(montezuma):
+    """What the tree keeps (carrt/games/atari.py: memory): states equal on their RAM key are
+    one node, whatever their emulator states."""
+    start = montezuma.reset()
+    montezuma.step(0)  # NOOP: the player stays where it stood
+    later = montezuma.snapshot()
+    assert later[7] is not start[7] and later == start and hash(later) == hash(start)
+    assert isinstance(later, Snapshot) and later != (*start[:2], None)
+
+
+def test_the_weights_files_equalities_hold(montezuma):
+    """conf/weights/atari.yaml: from the start, each diagonal moves as its horizontal part,
+    UPFIRE as FIRE, DOWNFIRE as DOWN, each diagonal jump as its sideways jump."""
+    names = montezuma.action_names
+    start = montezuma.reset()
+
+    def path(name: str) -> list:
+        montezuma.restore(start)
+        out = []
+        for _ in range(6):
+            montezuma.step(names.index(name))
+            out.append(montezuma.snapshot()[:2])
+        return out
+
+    same = {
+        "UPRIGHT": "RIGHT",
+        "DOWNRIGHT": "RIGHT",
+        "UPLEFT": "LEFT",
+        "DOWNLEFT": "LEFT",
+        "UPFIRE": "FIRE",
+        "DOWNFIRE": "DOWN",
+        "UPRIGHTFIRE": "RIGHTFIRE",
+        "DOWNRIGHTFIRE": "RIGHTFIRE",
+        "UPLEFTFIRE": "LEFTFIRE",
+        "DOWNLEFTFIRE": "LEFTFIRE",
+    }
+    for a, b in same.items():
+        assert path(a) == path(b), (a, b)
+    assert path("RIGHT") != path("LEFT") != path("FIRE")
+
+
+@pytest.mark.parametrize("planner", ["rrt", "weighted_rrt"])
+def test_an_atari_run_is_recorded_and_read(tmp_path, planner):
+    overrides = [f"planner={planner}"] + (["weights=atari"] if planner == "weighted_rrt" else [])
+    record = run(cfg(*overrides), tmp_path)
+    game = record["game"]
+    assert record["reachable_total"] is None and record["saturated_at"] is None
+    assert record["iterations"] == 200 and game["frames"] == 4 * record["env_steps"]
+    assert game["cells_found"] == record["positions_found"] > 1
+    assert game["rooms_found"] == len(game["rooms"]) >= 1 and game["rooms"][0][0] == [0, 1]
+    assert game["lives_lost"] >= 0 and game["best_score"] >= 0
+    assert (tmp_path / records.COVERAGE).exists()
+    got = read_run(tmp_path)  # the analysis reads it as it reads a minigrid run
+    assert len(got.found_at) == record["positions_found"] and got.saturation == float("inf")
+    again = run(cfg(*overrides), tmp_path / "again")
+    assert again["game"] == game
+    assert records.read_discoveries(tmp_path).equals(records.read_discoveries(tmp_path / "again"))
+
+
+def test_games_other_than_montezuma_run(tmp_path):
+    for game, kind in (("Venture", "room"), ("PrivateEye", "room"), ("Freeway", "downscaled")):
+        _, result, _ = explore(cfg("planner=rrt", f"env.game={game}", f"cell={kind}"))
+        assert result.iterations == 200 and result.positions_found >= 1, game
+    assert set(GAMES) == {"MontezumaRevenge", "Pitfall", "Venture", "PrivateEye", "Freeway"}
+
+
+@pytest.mark.parametrize(
+    ("overrides", "words"),
+    [
+        (["env.game=Montezuma"], ["env.id='ALE/Montezuma-v5'", "MontezumaRevenge", "Freeway"]),
+        (
+            ["env.repeat_action_probability=0.25"],
+            ["repeat_action_probability=0.25", "rrt", "last action", "0.0"],
+        ),
+        (["planner=oracle"], ["oracle", "ground truth", "minigrid"]),
+        (["planner=frontier"], ["frontier", "atari", "minigrid"]),
+        (["env.game=Pitfall", "cell=room"], ["cell=room", "Pitfall", "downscaled"]),
+        (["env.id=ALE/Breakout-v5", "cell=downscaled"], ["rrt", "position", "MontezumaRevenge"]),
+    ],
+)
+def test_bad_atari_input_is_one_line_and_writes_nothing(tmp_path, overrides, words):
+    if not any(o.startswith("planner=") for o in overrides):
+        overrides = ["planner=rrt", *overrides]
+    with pytest.raises(ValueError) as e:
+        run(cfg(*overrides), tmp_path / "run")
+    message = str(e.value)
+    assert "\n" not in message and all(w in message for w in words), message
+    assert not (tmp_path / "run").exists()
+
+
+def test_the_command_line_says_it_in_one_line(tmp_path):
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "carrt.run",
+            "env=atari",
+            "env.game=Zork",
+            "planner=rrt",
+            f"hydra.run.dir={tmp_path / 'run'}",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert "Zork" in out.stderr and "MontezumaRevenge" in out.stderr
+    assert not (tmp_path / "run" / records.RUN_JSON).exists()
+    assert not (tmp_path / "run" / records.DISCOVERIES).exists()
+
+
+def test_minigrid_configs_keep_their_hash():
+    """A minigrid config carries no cell (carrt.run hashes it as before cells existed)."""
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        c = compose(config_name="config", overrides=["env=dual_hallway", "planner=rrt"])
+    assert c.cell is None
+    before_cells = {k: v for k, v in resolved(c).items() if k != "cell"}
+    assert config_hash(c) == config_hash(before_cells)
+
+
+def readme_commands() -> list[list[str]]:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Real games", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```", 2)[1]
+    return [
+        line.split()[3:] for line in block.splitlines() if line.startswith("python -m carrt.run ")
+    ]
+
+
+@pytest.mark.parametrize("command", readme_commands(), ids=" ".join)
+def test_the_readmes_real_games_commands_run(tmp_path, command):
+    """Each command of the README's "Real games", as written but for a smaller budget."""
+    overrides = [o for o in command if not o.startswith("budget=")] + ["budget=40"]
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        c = compose(config_name="config", overrides=[*overrides, "progress=false"])
+    record = run(c, tmp_path)
+    assert record["iterations"] == 40 and record["game"]["cells_found"] >= 1
+
+
+def test_the_bench_section_prints_every_contender(capsys):
+    from carrt.bench import bench_atari
+
+    bench_atari(iterations=30, rounds=1)
+    out = capsys.readouterr().out
+    for name in ("ALE floor", "AtariGame restore + step + snapshot", "rrt", "weighted_rrt"):
+        assert f"  {name}" in out
+    assert out.count("x ALE's floor") == 5
