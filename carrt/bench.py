@@ -713,7 +713,7 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
     ALE (4 frames of `act`; restore, 4 frames, clone: what any restoring search pays), the
     contract's restore + step + snapshot (carrt.games.atari), and RRT and weighted RRT through
     the contract (whole runs of `iterations`, per iteration)."""
-    from carrt.games.atari import AtariGame, make_problem
+    from carrt.games.atari import ALE_STATE, AtariGame, make_problem
     from carrt.games.cells import CellSpec
     from carrt.games.weights import GameWeights
     from carrt.planners import RRT
@@ -730,7 +730,7 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
         sim.restore(states[int(rng.integers(len(states)))])
         if not sim.step(int(rng.integers(sim.n_actions))):
             states.append(sim.snapshot())
-    raw = [s[-1] for s in states]
+    raw = [s[ALE_STATE] for s in states]
     picks = rng.integers(len(states), size=iterations).tolist()
     acts = [sim.actions[a] for a in rng.integers(sim.n_actions, size=iterations).tolist()]
 

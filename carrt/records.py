@@ -160,18 +160,22 @@ def cell_text(cell: Any) -> str:
     return str(cell)
 
 
-def write_cells(path: Path, rows: list[tuple[int, Any]]) -> None:
-    """A game's discoveries (carrt.games): one row per new cell, its iteration and the cell as
-    text (`cell_text`); the analysis reads their iterations as it reads positions'."""
+def write_cells(
+    path: Path, rows: list[tuple[int, Any]], paths: list[list[int]] | None = None
+) -> None:
+    """A game's discoveries (carrt.games): one row per new cell, its iteration, the cell as
+    text (`cell_text`) and the actions from the start to its first state (`path`, for the
+    replay); the analysis reads their iterations as it reads positions'."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    frame = pa.table(
-        {
-            "iteration": pa.array([int(i) for i, _ in rows], type=pa.int64()),
-            "cell": pa.array([cell_text(c) for _, c in rows], type=pa.string()),
-        }
-    )
+    columns = {
+        "iteration": pa.array([int(i) for i, _ in rows], type=pa.int64()),
+        "cell": pa.array([cell_text(c) for _, c in rows], type=pa.string()),
+    }
+    if paths is not None:
+        columns["path"] = pa.array(paths, type=pa.list_(pa.int16()))
+    frame = pa.table(columns)
     buffer = pa.BufferOutputStream()
     pq.write_table(frame, buffer)
     data = buffer.getvalue().to_pybytes()

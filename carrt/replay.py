@@ -1,6 +1,8 @@
 """Replay a run's bug reports the way a tester would: with minigrid's own `env.step`.
 
     python -m carrt.replay RUN_DIR [--bug NAME] [--gif out.gif]
+    python -m carrt.replay RUN_DIR --cell CELL|all [--gif out.gif]   (an Atari run's cells:
+                                                                     carrt.games.replay)
 
 For every bug the run found (or the one named by --bug), builds the bugged env from the run
 record's config (`carrt.bugs.make_env`, on the instance's reset), plays the recorded `actions`
@@ -106,7 +108,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run_dir", type=Path, help="a run dir (its run.json)")
     parser.add_argument("--bug", help="replay only this bug (its name in run.json's bugs)")
     parser.add_argument("--gif", type=Path, help="write the path as an animated GIF here")
+    parser.add_argument("--cell", help="an Atari run's found cell to replay, or all")
     args = parser.parse_args(argv)
+    if args.cell is not None:
+        from carrt.games import replay as games_replay
+
+        return games_replay.main(args.run_dir, args.cell, args.gif)
     try:
         record = records.read_record(args.run_dir)
     except records.RecordError as e:

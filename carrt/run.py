@@ -386,7 +386,8 @@ def run(
     )
     run_dir.mkdir(parents=True, exist_ok=True)
     if problem.reachable is None:  # a game's cells (carrt.games)
-        records.write_cells(run_dir / records.DISCOVERIES, result.discoveries)
+        paths = [problem.path_of(c) for _, c in result.discoveries]
+        records.write_cells(run_dir / records.DISCOVERIES, result.discoveries, paths)
         if coverage:
             draw_curve(run_dir, record, result.discoveries)
     else:

@@ -268,3 +268,37 @@ def test_the_bench_section_prints_every_contender(capsys):
     for name in ("ALE floor", "AtariGame restore + step + snapshot", "rrt", "weighted_rrt"):
         assert f"  {name}" in out
     assert out.count("x ALE's floor") == 5
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["planner=weighted_rrt", "weights=atari"],
+        ["planner=rrt", "env.game=Venture", "cell=room"],
+        ["planner=rrt", "env.game=Pitfall", "cell=downscaled"],
+    ],
+    ids=" ".join,
+)
+def test_every_found_cell_replays_through_gymnasium(tmp_path, capsys, overrides):
+    """python -m carrt.replay RUN_DIR --cell all: each found cell's path, played with
+    gymnasium's env.step from the reset, ends in that cell."""
+    from carrt.replay import main as replay
+
+    record = run(cfg(*overrides), tmp_path)
+    assert replay([str(tmp_path), "--cell", "all"]) == 0
+    assert f"{record['positions_found']} cells: each reached" in capsys.readouterr().out
+    one = records.read_discoveries(tmp_path)["cell"].iloc[-1]
+    gif = tmp_path / "cell.gif"
+    assert replay([str(tmp_path), "--cell", one, "--gif", str(gif)]) == 0
+    assert gif.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+    assert replay([str(tmp_path), "--cell", "nowhere"]) == 2
+    assert "nowhere" in capsys.readouterr().err
+
+
+def test_the_aggregate_refuses_a_games_runs_in_one_line(tmp_path):
+    from carrt.analysis.runs import AggregateError, read_runs
+
+    run(cfg("planner=rrt"), tmp_path / "run")
+    with pytest.raises(AggregateError) as e:
+        read_runs([tmp_path])
+    assert "without ground truth" in str(e.value) and "\n" not in str(e.value)

@@ -160,4 +160,12 @@ def read_runs(dirs: Sequence[Path]) -> tuple[list[Run], list[Path]]:
     if not runs:
         where = ", ".join(str(d) for d in dirs)
         raise AggregateError(f"no complete run dirs (with {records.RUN_JSON}) under {where}")
+    games = [run for run in runs if run.record["reachable_total"] is None]
+    if games:
+        # a game without ground truth (Atari, carrt.games): no saturation, no positions' total
+        raise AggregateError(
+            f"{len(games)} of the runs (e.g. {games[0].dir}) are a game's without ground truth "
+            f"({games[0].record['env_id']}): the aggregate's curves and tables are minigrid's; "
+            "an Atari run's coverage is in its run.json (game) and coverage.png"
+        )
     return runs, incomplete

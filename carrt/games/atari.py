@@ -13,9 +13,11 @@ Sticky actions are refused under a restoring planner (every planner here restore
 `cloneState` gives does not hold that action, so a restored state does not step as the original
 did.
 
-**A state** is a `Snapshot`: `(x, y, key, cell, score, lives, dying, ale_state)`. Its first two
-fields are its position for RRT's sampler (the contract's layout); `key` is what tells two
-states apart; `cell` its coverage unit; `score` the reward summed along its path.
+**A state** is a `Snapshot`: `(x, y, key, cell, score, lives, dying, ale_state, parent,
+action)`. Its first two fields are its position for RRT's sampler (the contract's layout); `key`
+is what tells two states apart; `cell` its coverage unit; `score` the reward summed along its
+path; `parent` and `action` the state it was stepped from and how (None and -1 at the start),
+so that a found cell's path is read back from its first state (`path`), for the replay.
 
 **What is kept (memory).** An emulator state is about 8 KB, and a 2M-frame run makes 500,000
 expansions: a tree that kept each would need 4 GB. So two states are the same node when they
@@ -166,8 +168,8 @@ def rom_of(env_id: str) -> tuple[str, str]:
 
 
 class Snapshot(tuple):
-    """A state: (x, y, key, cell, score, lives, dying, ale_state). Two snapshots are equal when
-    their keys are (the module's docstring: what is kept)."""
+    """A state: (x, y, key, cell, score, lives, dying, ale_state, parent, action). Two snapshots
+    are equal when their keys are (the module's docstring: what is kept)."""
 
     __slots__ = ()
 
@@ -181,7 +183,16 @@ class Snapshot(tuple):
         return not self.__eq__(other)
 
 
-X, Y, KEY, CELL, SCORE, LIVES, DYING, ALE_STATE = range(8)
+X, Y, KEY, CELL, SCORE, LIVES, DYING, ALE_STATE, PARENT, ACTION = range(10)
+
+
+def path(state: Snapshot) -> list[int]:
+    """The actions from the start to `state`."""
+    actions = []
+    while state[PARENT] is not None:
+        actions.append(state[ACTION])
+        state = state[PARENT]
+    return actions[::-1]
 
 
 class AtariGame:
@@ -301,19 +312,21 @@ class AtariGame:
         # and the best score of any state reached: the record's rooms and best score
         self.rooms: dict[Any, int] = {self._room_of(ram): self.steps} if self.has_rooms else {}
         self.best_score = 0.0
-        self._state = self._make(ram, 0.0, self.ale.lives(), False)
+        self._state = self._make(ram, 0.0, self.ale.lives(), False, None, -1)
         return self._state
 
-    def _make(self, ram: np.ndarray, score: float, lives: int, dying: bool) -> Snapshot:
+    def _make(
+        self, ram: np.ndarray, score: float, lives: int, dying: bool, parent: Any, action: int
+    ) -> Snapshot:
         x, y = self._position(ram)
         cell = self._cell(ram, self.ale)
         key = self._key(ram, lives) if self._key is not None else cell
-        return Snapshot((x, y, key, cell, score, lives, dying, self.ale.cloneState()))
+        state = (x, y, key, cell, score, lives, dying, self.ale.cloneState(), parent, action)
+        return Snapshot(state)
 
     def snapshot(self) -> Snapshot:
         if self._state is None:
-            ram, score, lives, dying = self._pending
-            self._state = self._make(ram, score, lives, dying)
+            self._state = self._make(*self._pending)
         return self._state
 
     def restore(self, state: Snapshot) -> None:
@@ -345,13 +358,14 @@ class AtariGame:
             room = self._room_of(ram)
             if room not in self.rooms:
                 self.rooms[room] = self.steps
-        self._pending = (ram, score, lives, dying)
+        # the parent only where it is a snapshot: a path is read back through snapshots
+        self._pending = (ram, score, lives, dying, self._state, action)
         self._state = None
         return ale.game_over() or (lost and self.life_loss_ends)
 
     def _pending_state(self) -> tuple:
-        ram, score, lives, dying = self._pending
-        return (0, 0, None, None, score, lives, dying, None)
+        ram, score, lives, dying, _, _ = self._pending
+        return (0, 0, None, None, score, lives, dying, None, None, -1)
 
     def cell(self, state: Snapshot) -> Any:
         return state[CELL]
@@ -367,11 +381,46 @@ class AtariGame:
         return self.ale.getScreenRGB()
 
 
+class FirstStates(CellDiscoveries):
+    """Cell discoveries that keep each new cell's first state in `problem.first`."""
+
+    def __init__(self, first: dict[Any, Snapshot], given: list) -> None:
+        super().__init__()
+        self.first, self.given = first, given
+
+    def record(self, cell: Any, iteration: int) -> bool:
+        if cell not in self.seen:
+            self.first[cell] = self.given[0]
+        return super().record(cell, iteration)
+
+
 class AtariProblem(Problem):
-    """A problem on an Atari game: no ground truth; its discoveries are cells."""
+    """A problem on an Atari game: no ground truth; its discoveries are cells, and the first
+    state of each (`first`), whose path the replay plays: `cell(state)` notes the state it was
+    given, and the discoveries' `record(cell, iteration)` keeps it when the cell is new (a
+    planner records the cell it has just asked for)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self.first: dict[Any, Snapshot] = {}
+        # the state `cell` was last given, in a list of its own: the closure holds no reference
+        # to the problem (no cycle: a run's structures are freed by reference counting)
+        given: list = [None]
+        self._given = given
+
+        def cell(state: Snapshot) -> Any:
+            given[0] = state
+            return state[CELL]
+
+        self.cell = cell
 
     def discoveries(self) -> CellDiscoveries:
-        return CellDiscoveries()
+        self.first = {}
+        return FirstStates(self.first, self._given)
+
+    def path_of(self, cell: Any) -> list[int]:
+        """The actions from the start to the first state of a found cell."""
+        return path(self.first[cell])
 
 
 def make_problem(env: dict[str, Any], cell: dict[str, Any] | None, instance: int) -> Any:
@@ -389,6 +438,4 @@ def make_problem(env: dict[str, Any], cell: dict[str, Any] | None, instance: int
         max_frames_per_episode=env["max_frames_per_episode"],
         life_loss=env["life_loss"],
     )
-    return AtariProblem(
-        sim=game, env_id=env["id"], instance=instance, reachable=None, cell=game.cell
-    )
+    return AtariProblem(sim=game, env_id=env["id"], instance=instance, reachable=None)

@@ -1,0 +1,91 @@
+"""Golden records of small Atari runs (tests/golden/atari.json): recomputed here, they must match
+exactly, as the minigrid ones (tests/test_golden.py) do. A change that moves one is a change of
+results: rewrite them on purpose with `python tests/test_atari_golden.py`, and say why in the
+commit.
+
+Each run is short (the emulator costs about a hundred times a minigrid step): every planner that
+runs on Atari, on each game carrt knows the RAM of, with each cell kind.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+RECORDS = ROOT / "tests" / "golden" / "atari.json"
+BUDGET = 300
+# (planner, game, cell, seed)
+SAMPLE = (
+    ("rrt", "MontezumaRevenge", "montezuma", 0),
+    ("rrt", "MontezumaRevenge", "montezuma", 1),
+    ("weighted_rrt", "MontezumaRevenge", "montezuma", 0),
+    ("weighted_rrt", "MontezumaRevenge", "montezuma", 1),
+    ("rrt", "MontezumaRevenge", "downscaled", 0),
+    ("rrt", "Venture", "room", 0),
+    ("weighted_rrt", "PrivateEye", "room", 0),
+    ("rrt", "Pitfall", "downscaled", 0),
+    ("rrt", "Freeway", "downscaled", 0),
+)
+
+
+def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
+    from hydra import compose, initialize_config_dir
+
+    from carrt import records
+    from carrt.run import explore, game_outcomes
+
+    overrides = [
+        "env=atari",
+        f"env.game={game}",
+        f"cell={cell}",
+        f"planner={planner}",
+        f"seed={seed}",
+        f"budget={BUDGET}",
+        "progress=false",
+    ] + (["weights=atari"] if planner == "weighted_rrt" else [])
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=overrides)
+    problem, result, _ = explore(cfg)
+    rows = [[int(i), records.cell_text(c)] for i, c in result.discoveries]
+    return {
+        "planner": planner,
+        "game": game,
+        "cell": cell,
+        "seed": seed,
+        **{k: getattr(result, k) for k in records.OUTCOME_KEYS},
+        "discoveries": hashlib.sha256(json.dumps(rows).encode()).hexdigest()[:16],
+        **{k: v for k, v in game_outcomes(problem, result).items() if k not in ("game", "cell")},
+    }
+
+
+def compute() -> list[dict[str, Any]]:
+    return [outcome(*run) for run in SAMPLE]
+
+
+def test_the_atari_golden_records_are_recomputed_exactly():
+    want = json.loads(RECORDS.read_text())
+    got = compute()
+    assert [(r["planner"], r["game"], r["cell"], r["seed"]) for r in want] == list(SAMPLE)
+    moved = [
+        f"{w['planner']} {w['game']} {w['cell']} seed {w['seed']}: "
+        + ", ".join(
+            f"{k} {w.get(k)!r} -> {g.get(k)!r}" for k in w.keys() | g.keys() if w.get(k) != g.get(k)
+        )
+        for w, g in zip(want, got, strict=True)
+        if w != g
+    ]
+    assert not moved, "\n".join(moved)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    from carrt import records
+
+    text = json.dumps(compute(), indent=1) + "\n"
+    records.atomic_write(RECORDS, lambda tmp: tmp.write_text(text))
+    print(f"{len(SAMPLE)} runs -> {RECORDS}")
