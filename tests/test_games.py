@@ -302,3 +302,28 @@ def test_the_aggregate_refuses_a_games_runs_in_one_line(tmp_path):
     with pytest.raises(AggregateError) as e:
         read_runs([tmp_path])
     assert "without ground truth" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_the_first_person_view_is_a_window_around_the_player(montezuma):
+    """Montezuma's view follows the player, found from RAM: its face pixels (red 228, as
+    Go-Explore finds the player) lie in the window's middle wherever it goes."""
+    from carrt.games.contract import NoView
+
+    start = montezuma.reset()
+    rng = np.random.default_rng(3)
+    seen = 0
+    for i in range(300):
+        if montezuma.step(int(rng.integers(18))):
+            montezuma.restore(start)
+            continue
+        view = montezuma.first_person_view()
+        assert view.shape == (56, 56, 3) and view.dtype == np.uint8
+        face = np.argwhere(montezuma.frame()[:, :, 0] == 228)
+        if i % 20 == 0 and len(face):
+            rows, cols = np.nonzero(view[:, :, 0] == 228)
+            assert len(rows) and 8 <= rows.mean() <= 48 and 8 <= cols.mean() <= 48
+            seen += 1
+        montezuma.snapshot()
+    assert seen >= 5
+    with pytest.raises(NoView):
+        AtariGame("ALE/Pitfall-v5", cell("downscaled")).first_person_view()

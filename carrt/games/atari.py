@@ -45,6 +45,7 @@ from carrt.games.contract import ATARI, NoView
 from carrt.planners.base import CellDiscoveries, Problem
 
 ROOM_SIZE = 256  # a room's square in the sampling box: a RAM coordinate is one byte
+VIEW = 56  # the first-person view's side, in pixels
 
 # Montezuma's level 1: the rooms' places in the pyramid (Go-Explore's PYRAMID,
 # robustified/goexplore_py/montezuma_env.py lines 61-66), row by row from the top.
@@ -119,6 +120,8 @@ GAMES: dict[str, GameSpec] = {
             rooms=9,
             y_up=True,
             default_cell="montezuma",
+            # the player's sprite middle on screen: (row0 - y, x + col0), measured
+            extra={"view": (323, 4)},
         ),
         # Pitfall has no room byte carrt knows (Go-Explore counts its rooms by the player's
         # jumps across the screen's edge, robustified/goexplore_py/pitfall_env.py)
@@ -374,7 +377,27 @@ class AtariGame:
         return None  # an Atari game cannot say which cells are reachable
 
     def first_person_view(self) -> np.ndarray:
-        raise NoView(f"{self.name} has no first-person view for a cloned policy yet")
+        """The frame's 56 x 56 window around the player, RGB, black past the screen's edge: the
+        first-person view a cloned policy reads (the paper's view is 56 x 56 x 3, so its
+        network takes this as it is; our choice, the paper gives nothing for frames). The
+        player is found from RAM: on Montezuma its sprite's middle stands at screen row
+        323 - y and column x + 4 (measured against its face pixels, colour 228 in red,
+        which Go-Explore finds it by)."""
+        spec = self.spec
+        view = spec.extra.get("view")
+        if view is None:
+            raise NoView(
+                f"{self.name} has no first-person view for a cloned policy: carrt knows where "
+                "the player is drawn on MontezumaRevenge only"
+            )
+        ram = self.ale.getRAM()
+        row0, col0 = view
+        row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
+        half = VIEW // 2
+        frame = self.ale.getScreenRGB()
+        padded = np.zeros((frame.shape[0] + VIEW, frame.shape[1] + VIEW, 3), dtype=np.uint8)
+        padded[half : half + frame.shape[0], half : half + frame.shape[1]] = frame
+        return padded[row : row + VIEW, col : col + VIEW].copy()
 
     def frame(self) -> np.ndarray:
         """The current screen, RGB."""

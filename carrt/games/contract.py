@@ -17,7 +17,8 @@ a `Problem` (carrt.planners.base) whose `sim` is a `Game`, and it asks that game
 - **cell**: `cell(state)`, the coverage unit, hashable: what "found" counts (minigrid: the
   position; Atari: a Go-Explore cell, `carrt.games.cells`);
 - **view**: `first_person_view()`, the image a cloned policy reads of the current state
-  (minigrid: the agent's 56x56 point of view; a game without one raises `NoView`);
+  (minigrid: the agent's 56x56 point of view; Montezuma: the frame's 56x56 window around the
+  player, found from RAM; a game without one raises `NoView`);
 - **ground truth** (optional): `ground_truth()`, every reachable cell, or None when the game
   cannot say (then a run has no saturation: it reports its coverage at the budget, and its
   curve);
