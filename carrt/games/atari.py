@@ -36,6 +36,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -250,13 +251,14 @@ class AtariGame:
         self.height = float(ROOM_SIZE * rows)
         self._position = self._position_function()
         self._key = self._key_function()
+        self._death, self._has_room = spec.death, spec.has_rooms
         self._state: Snapshot | None = None
         self._pending: tuple | None = None
         self.reset()
 
     # -- what the RAM says -----------------------------------------------------------------------
 
-    def _position_function(self) -> Callable[[np.ndarray], tuple[int, int]]:
+    def _position_function(self) -> Callable[[bytes], tuple[int, int]]:
         spec = self.spec
         if not spec.has_position:
             return lambda ram: (0, 0)
@@ -264,7 +266,7 @@ class AtariGame:
         flip = spec.y_up
         layout = spec.layout
 
-        def position(ram: np.ndarray) -> tuple[int, int]:
+        def position(ram: bytes) -> tuple[int, int]:
             px = int(ram[x]) if x is not None else 0
             py = int(ram[y])
             if flip:
@@ -277,7 +279,7 @@ class AtariGame:
 
         return position
 
-    def _key_function(self) -> Callable[[np.ndarray, Any], Any] | None:
+    def _key_function(self) -> Callable[[bytes, Any], Any] | None:
         spec = self.spec
         if not spec.has_position:
             return None  # the cell is the key
@@ -286,7 +288,8 @@ class AtariGame:
             for a in (spec.level, spec.room, spec.inventory, spec.x, spec.y, spec.direction)
             if a is not None
         )
-        return lambda ram, lives: (ram[list(fields)].tobytes(), lives)
+        fields_of = itemgetter(*fields)
+        return lambda ram, lives: (fields_of(ram), lives)
 
     @property
     def has_position(self) -> bool:
@@ -296,7 +299,7 @@ class AtariGame:
     def has_rooms(self) -> bool:
         return self.spec.has_rooms
 
-    def _room_of(self, ram: np.ndarray) -> Any:
+    def _room_of(self, ram: bytes) -> Any:
         spec = self.spec
         if spec.level is not None:
             return (int(ram[spec.level]), int(ram[spec.room]))
@@ -310,7 +313,7 @@ class AtariGame:
 
     def reset(self) -> Snapshot:
         self.ale.reset_game()
-        ram = self.ale.getRAM()
+        ram = self.ale.getRAM().tobytes()
         # every room any step reached (Montezuma: (level, room)), with the step that first did,
         # and the best score of any state reached: the record's rooms and best score
         self.rooms: dict[Any, int] = {self._room_of(ram): self.steps} if self.has_rooms else {}
@@ -319,7 +322,7 @@ class AtariGame:
         return self._state
 
     def _make(
-        self, ram: np.ndarray, score: float, lives: int, dying: bool, parent: Any, action: int
+        self, ram: bytes, score: float, lives: int, dying: bool, parent: Any, action: int
     ) -> Snapshot:
         x, y = self._position(ram)
         cell = self._cell(ram, self.ale)
@@ -347,17 +350,17 @@ class AtariGame:
             reward += ale.act(a)
         self.steps += 1
         parent = self._state if self._state is not None else self._pending_state()
-        ram = ale.getRAM()
+        ram = ale.getRAM().tobytes()  # bytes: each byte read as a Python int, at no cost
         lives = ale.lives()
-        death = self.spec.death
-        dying = bool(ram[death]) if death is not None else False
+        death = self._death
+        dying = death is not None and ram[death] != 0
         lost = lives < parent[LIVES] or (dying and not parent[DYING])
         if lost:
             self.lives_lost += 1
         score = parent[SCORE] + reward
         if score > self.best_score:
             self.best_score = score
-        if self.spec.room is not None:
+        if self._has_room:
             room = self._room_of(ram)
             if room not in self.rooms:
                 self.rooms[room] = self.steps

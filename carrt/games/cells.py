@@ -74,8 +74,9 @@ def downscale(rgb: np.ndarray, width: int, height: int, levels: int) -> bytes:
     return ((small / 255.0) * levels).astype(np.uint8).tobytes()
 
 
-def cell_function(spec: CellSpec, game: Any) -> Callable[[np.ndarray, Any], Hashable]:
-    """cell(ram, ale) for `game` (a `carrt.games.atari.GameSpec`); a ValueError naming the kinds
+def cell_function(spec: CellSpec, game: Any) -> Callable[[bytes | np.ndarray, Any], Hashable]:
+    """cell(ram, ale) for `game` (a `carrt.games.atari.GameSpec`; ram: the RAM's bytes, or the
+    array `getRAM` gives); a ValueError naming the kinds
     the game can give when it cannot give this one."""
     x, y = game.x, game.y
     if spec.kind == "montezuma":
@@ -88,7 +89,7 @@ def cell_function(spec: CellSpec, game: Any) -> Callable[[np.ndarray, Any], Hash
         level, room, inventory = game.level, game.room, game.inventory
         xb, yb = spec.x_bin, spec.y_bin
 
-        def montezuma(ram: np.ndarray, ale: Any) -> Hashable:
+        def montezuma(ram: bytes | np.ndarray, ale: Any) -> Hashable:
             return (
                 int(ram[level]),
                 int(ram[room]),
@@ -106,13 +107,13 @@ def cell_function(spec: CellSpec, game: Any) -> Callable[[np.ndarray, Any], Hash
             )
         room, xb, yb = game.room, spec.x_bin, spec.y_bin
 
-        def room_cell(ram: np.ndarray, ale: Any) -> Hashable:
+        def room_cell(ram: bytes | np.ndarray, ale: Any) -> Hashable:
             return (int(ram[room]), int(ram[x]) // xb, int(ram[y]) // yb)
 
         return room_cell
     width, height, levels = spec.width, spec.height, spec.levels
 
-    def downscaled(ram: np.ndarray, ale: Any) -> Hashable:
+    def downscaled(ram: bytes | np.ndarray, ale: Any) -> Hashable:
         return downscale(ale.getScreenRGB(), width, height, levels)
 
     return downscaled
