@@ -202,10 +202,11 @@ def check_planner(planner: Any, problem: Problem) -> None:
             "repeat, so a restored state does not step as it did; choose 0.0"
         )
     if getattr(planner, "needs_position", False) and not getattr(game, "has_position", True):
+        from carrt.games.atari import GAMES
+
         raise ValueError(
             f"planner {name} samples positions, and carrt knows no player position of "
-            f"{problem.env_id}: it runs on env.game= MontezumaRevenge, Pitfall, Venture, "
-            "PrivateEye, Freeway"
+            f"{problem.env_id}: it runs on env.game= {', '.join(GAMES)}"
         )
 
 
