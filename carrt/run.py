@@ -34,7 +34,7 @@ from hydra.errors import InstantiationException
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from carrt import bugs, compiled, records, schema
+from carrt import bugs, compiled, provenance, records, schema
 from carrt.checks import integer
 from carrt.cli import hydra_argv
 from carrt.coverage import draw_curve, draw_run
@@ -384,6 +384,7 @@ def run(
         regions=region_outcomes(problem, result.discoveries),
         bugs=problem.monitor.report() if problem.monitor is not None else [],
         game=game_outcomes(problem, result),
+        code=provenance.code_trees(),
     )
     run_dir.mkdir(parents=True, exist_ok=True)
     if problem.reachable is None:  # a game's cells (carrt.games)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import platform
 import shutil
-import subprocess
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -35,15 +35,13 @@ from carrt.analysis.tables import (
     BASELINE,
     COMPARISONS_CSV,
     EXPLORERS_CSV,
+    GO_EXPLORE_REFERENCE,
     METHOD,
     SUMMARY_CSV,
     read_csv,
 )
+from carrt.provenance import code_trees, describe, same_code
 
-ROOT = Path(__file__).resolve().parents[2]
-# what makes the runs: the package, its configs, the experiments and the command that sweeps
-# them, the pinned dependencies (not experiments/REPORT.md or its figures: they are the output)
-CODE = ("carrt", "conf", "experiments/figure", "experiments/bug_map", "Makefile", "pyproject.toml")
 MACHINE = "*(this machine)*"
 REPORT = "REPORT.md"
 SENSITIVITY_FIGURE = "sensitivity.png"
@@ -56,36 +54,46 @@ def _comparison(comparisons: pd.DataFrame, env: str, metric: str) -> pd.Series |
     return reproduction.comparison(comparisons, env, metric, METHOD)
 
 
-def _git(*args: str) -> str | None:
-    try:
-        done = subprocess.run(
-            ["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=30, check=True
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip()
-
-
 def code_identity() -> str:
-    """The git object of each of CODE at HEAD, and whether the work tree differs from it."""
-    trees = [(path, _git("rev-parse", f"HEAD:{path}")) for path in CODE]
-    if any(tree is None for _, tree in trees):
-        return "not a git checkout: the code is not identified"
-    dirty = _git("status", "--porcelain", "--", *CODE)
-    text = ", ".join(f"`{path}` {tree[:12]}" for path, tree in trees)
-    if dirty:
-        text += " **with uncommitted changes** to " + ", ".join(
-            sorted({line[2:].strip() for line in dirty.splitlines()})
-        )
-    return text
+    """The git tree of each of CODE as the work tree holds it, and what differs from HEAD."""
+    return describe(code_trees())
 
 
-def checkpoints(runs_dir: Path) -> list[str]:
+def _run_dirs(runs_dir: Path | Sequence[Path]) -> list[Path]:
+    dirs = [Path(runs_dir)] if isinstance(runs_dir, str | Path) else [Path(d) for d in runs_dir]
+    dirs = [d for d in dirs if d.is_dir()]
+    return find_run_dirs(dirs)[0] if dirs else []
+
+
+def _where(runs_dir: Path | Sequence[Path]) -> str:
+    dirs = [runs_dir] if isinstance(runs_dir, str | Path) else list(runs_dir)
+    return ", ".join(f"`{d}`" for d in dirs)
+
+
+def other_code(runs_dir: Path | Sequence[Path]) -> list[str]:
+    """The records under `runs_dir` made by other code than this report's, one line per code
+    (how many records, one of their dirs), so that a report over a resumed sweep says which of
+    its numbers older code made."""
+    here = code_trees()
+    found: dict[str, list[Path]] = {}
+    for run_dir in _run_dirs(runs_dir):
+        code = records.read_record(run_dir).get("code")
+        if not same_code(code, here):
+            found.setdefault(describe(code), []).append(run_dir)
+    if not found:
+        return []
+    lines = [f"- records made by other code than this report's ({sum(map(len, found.values()))}):"]
+    for text, dirs in sorted(found.items()):
+        lines.append(f"  - {len(dirs)} by {text}, e.g. `{dirs[0]}`")
+    return lines
+
+
+def checkpoints(runs_dir: Path | Sequence[Path]) -> list[str]:
     """One line per cloned policy the CA-RRT runs under `runs_dir` used, from their records."""
     used: dict[tuple, int] = {}
-    run_dirs = find_run_dirs([runs_dir])[0] if Path(runs_dir).is_dir() else []
+    run_dirs = _run_dirs(runs_dir)
     if not run_dirs:
-        return [f"  - not known: no run records under `{runs_dir}` (give them with --runs)"]
+        return [f"  - not known: no run records under {_where(runs_dir)} (give them with --runs)"]
     for run_dir in run_dirs:
         record = records.read_record(run_dir)
         config, extras = record.get("config") or {}, record.get("extras") or {}
@@ -144,14 +152,16 @@ def machine() -> list[str]:
     ]
 
 
-def provenance(runs_dir: Path) -> list[str]:
+def provenance(runs_dir: Path | Sequence[Path]) -> list[str]:
     return [
         "## What it was made from",
         "",
         f"Lines marked {MACHINE} differ from one machine to another; no other line of this "
         'report should (README, "What reproduces where").',
         "",
-        f"- code: {code_identity()} (`git rev-parse HEAD:<path>`)",
+        f"- code: {code_identity()} (the work tree's git trees: `git rev-parse HEAD:<path>` "
+        "once committed)",
+        *other_code(runs_dir),
         "- cloned policies, as the CA-RRT run records name them:",
         *checkpoints(runs_dir),
         *machine(),
@@ -159,8 +169,21 @@ def provenance(runs_dir: Path) -> list[str]:
     ]
 
 
-def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.Series) -> str:
+def _discussion(env: str, paper: dict, comp: pd.Series, method: pd.Series, base: pd.Series) -> str:
+    ours = comp.reduction
     direction = "fewer" if ours >= 0 else "more"
+    censored = comp.get("median_censored", "none")
+    if censored == "both":
+        goal = "saturate" if paper["metric"] == "saturation" else "reach the first locked door"
+        return (
+            f"- **{env}**: neither {LABELS[METHOD]}'s median nor {LABELS[BASELINE]}'s reaches the "
+            f"goal ({goal}) within the budget; the paper's reduction: "
+            f"{md.percent(paper['reduction'])}."
+        )
+    # a bound where a median rests on runs that did not get there, on the side of |ours|
+    bound = md.BOUNDS[censored]
+    if ours < 0 and bound:
+        bound = "<=" if bound == ">=" else ">="
     if abs(ours - paper["reduction"]) <= 0.1:
         verdict = "about the paper's"
     elif ours > paper["reduction"]:
@@ -170,12 +193,12 @@ def _discussion(env: str, paper: dict, ours: float, method: pd.Series, base: pd.
     goal = "saturate" if paper["metric"] == "saturation" else "reach the first locked door"
     m, b = LABELS[METHOD], LABELS[BASELINE]
     return (
-        f"- **{env}**: {m} needs {md.percent(abs(ours))} {direction} iterations than {b} to "
+        f"- **{env}**: {m} needs {bound}{md.percent(abs(ours))} {direction} iterations than {b} to "
         f"{goal} (median of {int(method.runs)} runs each), {verdict} "
         f"{md.percent(paper['reduction'])}. Saturated within the budget: {m} "
         f"{md.percent(method.saturated_share)}, {b} {md.percent(base.saturated_share)}. "
-        f"{m}'s rollouts reach {md.grouped(method.seeded_p50)} of "
-        f"{md.grouped(method.reachable_total)} positions (median)."
+        f"{m}'s rollouts reach {md.count(method.seeded_p50)} of "
+        f"{md.count(method.reachable_total)} positions (median)."
         + (f" The paper: {paper['note']}." if paper["note"] else "")
     )
 
@@ -186,6 +209,7 @@ EXPLORERS = (
     "weighted_rrt",
     "go_explore [door_weight=0]",
     "go_explore",
+    *GO_EXPLORE_REFERENCE,
     "frontier",
     "ca_rrt",
     "ca_go_explore",
@@ -195,8 +219,9 @@ EXPLORERS = (
 
 
 def explorers_table(every: pd.DataFrame) -> list[str]:
-    """Per paper map and planner (with the published Go-Explore selector beside ours): the share
-    saturated, the median saturation iteration and its ratio to the oracle's (issue #13)."""
+    """Per paper map and planner (carrt's Go-Explore variant beside the reference scripts'
+    presets): the share saturated, the median saturation iteration and its ratio to the
+    oracle's (issues #13, #29)."""
     shown = [p for p in EXPLORERS if (every.planner == p).any()]
     envs = [env for env in ORDER if (every.env == env).any()]
     if not shown or not envs:
@@ -265,7 +290,11 @@ def explorer_gains_table(explorers: pd.DataFrame) -> list[str]:
 
 
 def build(
-    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+    agg_dir: Path,
+    figures_dir: Path,
+    out: Path,
+    command: str,
+    runs_dir: Path | Sequence[Path] | None = None,
 ) -> str:
     """REPORT.md's text; copies the figures it shows into `out`/figures."""
     every = read_csv(agg_dir / SUMMARY_CSV)
@@ -300,10 +329,7 @@ def build(
         column = "sat_p50" if metric == "saturation" else "milestone_p50"
         comp = _comparison(comparisons, env, metric)
         if comp is not None:
-            reduction = (
-                f"{md.percent(comp.reduction)} [{md.percent(comp.reduction_ci_low)}, "
-                f"{md.percent(comp.reduction_ci_high)}]"
-            )
+            reduction = reproduction.reduction_text(comp)
             prob = md.probability(comp.prob_first)
         else:
             reduction, prob = "n/a", "n/a"
@@ -324,7 +350,7 @@ def build(
         )
         ours = comp.reduction if comp is not None else float("nan")
         if not math.isnan(ours):
-            discussion.append(_discussion(env, paper, ours, method, base))
+            discussion.append(_discussion(env, paper, comp, method, base))
     lines += md.table(header, rows)
     header = ["env", "planner", "runs", "saturated", "saturation: median", "5th", "95th"]
     header += ["positions at budget (median)", "seeded (median)", "env steps (median)"]
@@ -339,9 +365,9 @@ def build(
             _iters(r.sat_p50),
             _iters(r.sat_p05),
             _iters(r.sat_p95),
-            f"{md.grouped(r.found_at_budget_p50)} / {md.grouped(r.reachable_total)}",
-            md.grouped(r.seeded_p50),
-            md.grouped(r.env_steps_p50),
+            f"{md.count(r.found_at_budget_p50)} / {md.count(r.reachable_total)}",
+            md.count(r.seeded_p50),
+            md.count(r.env_steps_p50),
             md.ratio(r.get("sat_x_oracle")),
         ]
         for _, r in summary.sort_values(["env", "env_id", "planner"]).iterrows()
@@ -377,7 +403,11 @@ def build(
 
 
 def write(
-    agg_dir: Path, figures_dir: Path, out: Path, command: str, runs_dir: Path | None = None
+    agg_dir: Path,
+    figures_dir: Path,
+    out: Path,
+    command: str,
+    runs_dir: Path | Sequence[Path] | None = None,
 ) -> Path:
     """Write `out`/REPORT.md (atomically) and copy its figures; returns its path."""
     text = build(agg_dir, figures_dir, out, command, runs_dir)
