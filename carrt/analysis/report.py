@@ -70,14 +70,14 @@ def _where(runs_dir: Path | Sequence[Path]) -> str:
     return ", ".join(f"`{d}`" for d in dirs)
 
 
-def other_code(runs_dir: Path | Sequence[Path]) -> list[str]:
-    """The records under `runs_dir` made by other code than this report's, one line per code
-    (how many records, one of their dirs), so that a report over a resumed sweep says which of
-    its numbers older code made."""
+def other_code(read: list[tuple[Path, dict]]) -> list[str]:
+    """The records read (run dir, record) made by other code than this report's, one line per
+    code (how many records, one of their dirs), so that a report over a resumed sweep says which
+    of its numbers older code made."""
     here = code_trees()
     found: dict[str, list[Path]] = {}
-    for run_dir in _run_dirs(runs_dir):
-        code = records.read_record(run_dir).get("code")
+    for run_dir, record in read:
+        code = record.get("code")
         if not same_code(code, here):
             found.setdefault(describe(code), []).append(run_dir)
     if not found:
@@ -88,14 +88,13 @@ def other_code(runs_dir: Path | Sequence[Path]) -> list[str]:
     return lines
 
 
-def checkpoints(runs_dir: Path | Sequence[Path]) -> list[str]:
-    """One line per cloned policy the CA-RRT runs under `runs_dir` used, from their records."""
+def checkpoints(read: list[tuple[Path, dict]], runs_dir: Path | Sequence[Path]) -> list[str]:
+    """One line per cloned policy the CA-RRT runs read (under `runs_dir`) used, from their
+    records."""
     used: dict[tuple, int] = {}
-    run_dirs = _run_dirs(runs_dir)
-    if not run_dirs:
+    if not read:
         return [f"  - not known: no run records under {_where(runs_dir)} (give them with --runs)"]
-    for run_dir in run_dirs:
-        record = records.read_record(run_dir)
+    for _, record in read:
         config, extras = record.get("config") or {}, record.get("extras") or {}
         if "bc_view_cache_misses" not in extras:  # a planner without a cloned policy
             continue
@@ -153,6 +152,7 @@ def machine() -> list[str]:
 
 
 def provenance(runs_dir: Path | Sequence[Path]) -> list[str]:
+    read = [(run_dir, records.read_record(run_dir)) for run_dir in _run_dirs(runs_dir)]
     return [
         "## What it was made from",
         "",
@@ -161,9 +161,9 @@ def provenance(runs_dir: Path | Sequence[Path]) -> list[str]:
         "",
         f"- code: {code_identity()} (the work tree's git trees: `git rev-parse HEAD:<path>` "
         "once committed)",
-        *other_code(runs_dir),
+        *other_code(read),
         "- cloned policies, as the CA-RRT run records name them:",
-        *checkpoints(runs_dir),
+        *checkpoints(read, runs_dir),
         *machine(),
         "",
     ]
