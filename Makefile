@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup lock compiled run test test-slow lint format bench golden paper figures figure-names clean
+.PHONY: setup lock compiled run test test-slow lint format bench golden paper atari figures figure-names clean
 
 setup: $(STAMP)
 
@@ -82,6 +82,14 @@ SEEDS_full := range(100)
 BUDGET_full := 20000
 SEEDS_smoke := range(4)
 BUDGET_smoke := 2000
+# Real games (experiments/figure/atari.yaml): every planner that runs on Atari on three games, at
+# seeds and a budget of their own (iterations of one 4-frame action: 160,000 frames a run; its
+# comment says how they were sized); a planner that runs on some games only adds its file here
+ATARI := atari
+ATARI_SEEDS_full := range(10)
+ATARI_BUDGET_full := 40000
+ATARI_SEEDS_smoke := range(4)
+ATARI_BUDGET_smoke := 1000
 JOBS ?= -1
 EXPERIMENTS := outputs/experiments/$(SCALE)
 # The bug sweep (experiments/figure/bugs*.yaml): its runs apart from the paper's (outputs/bugs/),
@@ -105,12 +113,27 @@ paper: compiled
 	$(PY) -m carrt.report $(PAPER) --out $(PAPER) --figures $(FIGURES_OUT)/paper \
 	  --runs $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES))
 
+# The Atari sweep alone (experiments/figure/atari.yaml): the same runs as `make figures` makes for
+# it, in the same dirs, aggregated apart into $(REAL_GAMES), its figures (one per game) into
+# $(FIGURES_OUT)/real_games and its report ($(REAL_GAMES)/REPORT.md: the section "Real games").
+REAL_GAMES := $(EXPERIMENTS)/real_games
+atari: compiled
+	@test -n "$(ATARI_SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
+	$(PY) -m carrt.paper_sweeps $(ATARI) "seed=$(ATARI_SEEDS_$(SCALE))" \
+	  budget=$(ATARI_BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
+	$(PY) -m carrt.aggregate $(addprefix $(EXPERIMENTS)/,$(ATARI)) --out $(REAL_GAMES)
+	$(PY) -m carrt.figures $(REAL_GAMES) --from-aggregate --out $(FIGURES_OUT)/real_games
+	$(PY) -m carrt.report $(REAL_GAMES) --out $(REAL_GAMES) --figures $(FIGURES_OUT)/real_games \
+	  --runs $(addprefix $(EXPERIMENTS)/,$(ATARI))
+
 figures: compiled
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
 	$(PY) -m carrt.paper_sweeps $(FIGURES) $(BUG_FIGURES) "seed=$(SEEDS_$(SCALE))" \
 	  budget=$(BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
 	$(PY) -m carrt.paper_sweeps $(STOCK) "seed=$(SEEDS_$(SCALE))" budget=$(STOCK_BUDGET_$(SCALE)) \
 	  scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
+	$(PY) -m carrt.paper_sweeps $(ATARI) "seed=$(ATARI_SEEDS_$(SCALE))" \
+	  budget=$(ATARI_BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
 	$(PY) -m carrt.aggregate $(EXPERIMENTS) --out $(EXPERIMENTS)
 	$(PY) -m carrt.figures $(EXPERIMENTS) --from-aggregate --out $(FIGURES_OUT)
 	$(PY) -m carrt.analysis.bugs $(BUGS) --out $(EXPERIMENTS) --figures $(FIGURES_OUT)
@@ -118,7 +141,7 @@ figures: compiled
 
 # the sweeps `make figures` runs, one per word (.ci/run counts them)
 figure-names:
-	@echo $(FIGURES) $(BUG_FIGURES) $(STOCK)
+	@echo $(FIGURES) $(BUG_FIGURES) $(STOCK) $(ATARI)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache

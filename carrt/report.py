@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from carrt.analysis.report import write
-from carrt.analysis.tables import SUMMARY_CSV
+from carrt.analysis.tables import GAME_SUMMARY_CSV, SUMMARY_CSV
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -31,9 +31,10 @@ def main(argv: list[str] | None = None) -> int:
         help="the dirs of the runs aggregated (default: agg_dir)",
     )
     args = parser.parse_args(argv)
-    if not (args.agg_dir / SUMMARY_CSV).exists():
+    if not any((args.agg_dir / name).exists() for name in (SUMMARY_CSV, GAME_SUMMARY_CSV)):
         print(
-            f"carrt.report: error: {args.agg_dir / SUMMARY_CSV} does not exist: run "
+            f"carrt.report: error: neither {args.agg_dir / SUMMARY_CSV} nor "
+            f"{GAME_SUMMARY_CSV} exists: run "
             f"`python -m carrt.aggregate {args.agg_dir}` first (or `make figures`)",
             file=sys.stderr,
         )

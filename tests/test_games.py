@@ -295,13 +295,17 @@ def test_every_found_cell_replays_through_gymnasium(tmp_path, capsys, overrides)
     assert "nowhere" in capsys.readouterr().err
 
 
-def test_the_aggregate_refuses_a_games_runs_in_one_line(tmp_path):
-    from carrt.analysis.runs import AggregateError, read_runs
+def test_the_aggregate_reads_a_games_runs_apart(tmp_path):
+    """A run without ground truth goes to the game tables (tests/test_atari_analysis.py), not
+    to the minigrid ones."""
+    from carrt.analysis.tables import aggregate
 
-    run(cfg("planner=rrt"), tmp_path / "run")
-    with pytest.raises(AggregateError) as e:
-        read_runs([tmp_path])
-    assert "without ground truth" in str(e.value) and "\n" not in str(e.value)
+    record = run(cfg("planner=rrt"), tmp_path / "run")
+    agg = aggregate([tmp_path])
+    assert agg.runs.empty and agg.curves.empty and len(agg.game_runs) == 1
+    got = agg.game_runs.iloc[0]
+    assert got["cells_at_budget"] == record["game"]["cells_found"] == got["cells_found"]
+    assert got["frames"] == got["frame_budget"] == record["game"]["frames"] == 800
 
 
 def test_the_first_person_view_is_a_window_around_the_player(montezuma):

@@ -1,12 +1,16 @@
-"""The paper's Figures 3-5 from the aggregate: positions found against iterations, per env.
+"""The paper's Figures 3-5 from the aggregate: positions found against iterations, per env;
+and a figure per game without ground truth (Atari): rooms and cells found against frames.
 
-Imports `tables` and `runs` below it (and matplotlib/seaborn). One panel per env: per planner
-the median line and the 5th-95th percentile band (the paper's convention), the reachable total
-as a dashed line, the oracle as a thin reference line with its median saturation marked, and on
-CascadingLockDoor the first locked door (the 37th position) as a dotted line. Colours are fixed
-per planner, so a planner looks the same in every panel; a planner without runs in an env is
-simply absent from that panel. Written atomically: `<env>.png`/`.pdf` per env and
-`all_envs.png`/`.pdf`. `python -m carrt.figures` is its command line (`carrt/figures.py`).
+Imports `tables`, `games` and `runs` below it (and matplotlib/seaborn). One panel per env: per
+planner the median line and the 5th-95th percentile band (the paper's convention), the reachable
+total as a dashed line, the oracle as a thin reference line with its median saturation marked,
+and on CascadingLockDoor the first locked door (the 37th position) as a dotted line. Colours are
+fixed per planner, so a planner looks the same in every panel; a planner without runs in an env
+is simply absent from that panel. Written atomically: `<env>.png`/`.pdf` per env and
+`all_envs.png`/`.pdf`. A game's figure (`<env>_<Game>.png`/`.pdf`, `games.figure_stem`) has a
+panel for the rooms (where the game has a room byte) and one for the cells, each planner's
+median line and 5th-95th percentile band against frames, in the same colours.
+`python -m carrt.figures` is its command line (`carrt/figures.py`).
 """
 
 from __future__ import annotations
@@ -30,8 +34,9 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 from carrt import records  # noqa: E402
+from carrt.analysis.games import figure_stem, game_title, games_of  # noqa: E402
 from carrt.analysis.runs import AggregateError, milestone  # noqa: E402
-from carrt.analysis.tables import PLANNER_ORDER, Aggregate, order_key  # noqa: E402
+from carrt.analysis.tables import GAME_MEASURES, PLANNER_ORDER, Aggregate, order_key  # noqa: E402
 
 ORACLE = "oracle"
 # Fixed colours (seaborn's colorblind palette): the paper's method blue, its baseline orange.
@@ -280,9 +285,43 @@ def sensitivity_figure(frame: pd.DataFrame) -> Figure:
     return fig
 
 
+GAME_XLABEL = "frames (an action lasts env.frameskip frames)"
+GAME_YLABELS = {"rooms": "rooms found", "cells": "cells found"}
+
+
+def game_figure(curves: pd.DataFrame, colors: dict[str, str]) -> Figure:
+    """One game's figure from its rows of games_curves: a panel per measure it has (rooms,
+    then cells), per planner its median line and 5th-95th percentile band against frames."""
+    measures = [m for m in GAME_MEASURES if (curves["measure"] == m).any()]
+    planners = sorted(curves["planner"].unique(), key=order_key(PLANNER_ORDER))
+    env_id, cell = curves["env_id"].iloc[0], curves["cell"].iloc[0]
+    with sns.axes_style("whitegrid"), sns.plotting_context("notebook", font_scale=0.9):
+        fig = _figure(len(measures), 1, (5.5, 4.0))
+        axes = fig.subplots(1, len(measures), squeeze=False).ravel()
+        for ax, measure in zip(axes, measures, strict=True):
+            here = curves[curves["measure"] == measure]
+            for planner in planners:
+                c = here[here["planner"] == planner]
+                if c.empty:
+                    continue
+                color, runs = colors[planner], int(c["runs"].max())
+                ax.fill_between(c["frames"], c["p05"], c["p95"], color=color, alpha=0.2, lw=0)
+                ax.plot(c["frames"], c["p50"], color=color, lw=2, label=f"{planner} (n={runs})")
+            ax.set_xlim(0, int(here["frames"].max()))
+            ax.set_ylim(0, max(1.0, float(here["p95"].max())) * 1.06)
+            ax.set_xlabel(GAME_XLABEL)
+            ax.set_ylabel(GAME_YLABELS[measure])
+            ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4))
+        fig.suptitle(f"{game_title(env_id)} (cell {cell}): {BAND}", fontsize=11)
+    return fig
+
+
 def write_figures(agg: Aggregate, out: Path) -> list[Path]:
     """Every env's figure and the all-panels figure into `out`, and the weights' sensitivity
-    figure where the aggregate has weight-set variants; returns the paths written."""
+    figure where the aggregate has weight-set variants, and a figure per game without ground
+    truth (`game_figure`); returns the paths written."""
     from carrt.analysis.reproduction import sensitivity_frame
 
     sensitivity = (
@@ -290,15 +329,30 @@ def write_figures(agg: Aggregate, out: Path) -> list[Path]:
         if not agg.summary.empty and not agg.comparisons.empty and "variant" in agg.summary
         else pd.DataFrame()
     )
+    game_curves = agg.game_curves
     agg = paper_runs(agg)
-    if agg.curves.empty:
+    if agg.curves.empty and game_curves.empty:
         raise AggregateError("the aggregate has no curves to draw")
     out = Path(out)
-    colors = planner_colors(sorted(agg.curves["planner"].unique()))
+    minigrid = set(agg.curves.get("planner", []))
+    colors = planner_colors(sorted(minigrid))
+    # a game's planner in the colour it has on minigrid; one that ran on games only, in the
+    # colour it has among all
+    every = planner_colors(sorted(minigrid | set(game_curves.get("planner", []))))
+    game_colors = {p: colors.get(p, c) for p, c in every.items()}
     paths = []
-    for stem, env, env_id in panels(agg):
-        paths += save(env_figure(agg, env, env_id, colors), out / stem)
-    paths += save(all_envs_figure(agg, colors), out / "all_envs")
+    if not agg.curves.empty:
+        for stem, env, env_id in panels(agg):
+            paths += save(env_figure(agg, env, env_id, colors), out / stem)
+        paths += save(all_envs_figure(agg, colors), out / "all_envs")
     if not sensitivity.empty:
         paths += save(sensitivity_figure(sensitivity), out / "sensitivity")
+    games = games_of(game_curves)
+    for env, env_id, cell in games:
+        part = game_curves[
+            (game_curves["env"] == env)
+            & (game_curves["env_id"] == env_id)
+            & (game_curves["cell"].astype(str) == cell)
+        ]
+        paths += save(game_figure(part, game_colors), out / figure_stem(env, env_id, cell, games))
     return paths

@@ -2,7 +2,9 @@
 
 The bottom of `carrt.analysis`: it imports `carrt.records` only. A run dir is complete when it
 holds `run.json` (see `carrt.records`); a dir with discoveries or Hydra's `.hydra` but no
-`run.json` is a run that did not finish, skipped with a warning.
+`run.json` is a run that did not finish, skipped with a warning. A run on a game without ground
+truth (Atari, carrt.games: `reachable_total` None) is read alike, with the frames at which it
+found each cell and room (`Run.cell_frames`, `Run.room_frames`), what its tables count.
 """
 
 from __future__ import annotations
@@ -77,6 +79,55 @@ class Run:
         """The saturation iteration; +inf for a run that did not saturate within its budget."""
         sat = self.record["saturated_at"]
         return math.inf if sat is None else float(sat)
+
+    @property
+    def has_ground_truth(self) -> bool:
+        """Whether the run's game has ground truth (minigrid: the reachable positions), and so
+        a saturation; a game without it (Atari, carrt.games) is measured by its coverage."""
+        return self.record["reachable_total"] is not None
+
+    @property
+    def game(self) -> dict[str, Any]:
+        """The record's `game` entry (frames, cells and rooms found, ...); {} on minigrid."""
+        return self.record.get("game") or {}
+
+    @property
+    def frameskip(self) -> int:
+        """Frames per env step: the record's frames over its env steps (carrt.run's
+        game_outcomes counts both), else the config's; 1 on minigrid, whose step is a frame."""
+        steps, frames = int(self.record["env_steps"]), self.game.get("frames")
+        if steps > 0 and frames is not None:
+            return int(frames) // steps
+        env = (self.record.get("config") or {}).get("env") or {}
+        return int(env.get("frameskip", 1))
+
+    @property
+    def frames(self) -> int:
+        """Every frame the run played, its seeding's with its iterations'."""
+        return self.frameskip * int(self.record["env_steps"])
+
+    @property
+    def frame_budget(self) -> int:
+        """The budget in frames: one action of `frameskip` frames per iteration."""
+        return self.frameskip * int(self.record["budget"])
+
+    @property
+    def cell_frames(self) -> np.ndarray:
+        """The frame at which each cell was found, sorted. A discovery's record holds its
+        iteration; the steps that are not iterations (a seeder's rollouts, a replayed
+        demonstration) are charged before the first, so that a find is never drawn at fewer
+        frames than the run had paid for it (exact when they all come first, as seeders' do)."""
+        seeded = max(0, int(self.record["env_steps"]) - int(self.record["iterations"]))
+        return self.frameskip * (self.found_at + seeded)
+
+    @property
+    def room_frames(self) -> np.ndarray | None:
+        """The frame at which each room was first reached (the record's env step of each, from
+        the game's own counter), sorted; None for a game without rooms."""
+        if self.game.get("rooms_found") is None:
+            return None
+        steps = sorted(int(step) for _, step in self.game.get("rooms") or [])
+        return self.frameskip * np.asarray(steps, dtype=np.int64)
 
     @property
     def milestone_at(self) -> float:
@@ -160,12 +211,4 @@ def read_runs(dirs: Sequence[Path]) -> tuple[list[Run], list[Path]]:
     if not runs:
         where = ", ".join(str(d) for d in dirs)
         raise AggregateError(f"no complete run dirs (with {records.RUN_JSON}) under {where}")
-    games = [run for run in runs if run.record["reachable_total"] is None]
-    if games:
-        # a game without ground truth (Atari, carrt.games): no saturation, no positions' total
-        raise AggregateError(
-            f"{len(games)} of the runs (e.g. {games[0].dir}) are a game's without ground truth "
-            f"({games[0].record['env_id']}): the aggregate's curves and tables are minigrid's; "
-            "an Atari run's coverage is in its run.json (game) and coverage.png"
-        )
     return runs, incomplete

@@ -1,8 +1,12 @@
 """summary.md, and an aggregate dir written whole: curves.parquet, summary.csv/.md,
-comparisons.csv, explorers.csv.
+comparisons.csv, explorers.csv, and for the games without ground truth games_curves.parquet,
+games_summary.csv and games_comparisons.csv.
 
-Imports `tables` and `markdown` below it (and `stats` for the bootstrap's settings). The rules
-for reading the tables are the footer, `templates/summary_footer.md`.
+Imports `tables`, `markdown` and `games` below it (and `stats` for the bootstrap's settings).
+The rules for reading the tables are the footers, `templates/summary_footer.md` and
+`templates/summary_games_footer.md`. An aggregate without runs of one kind writes none of that
+kind's files, and removes those an earlier aggregate left in the dir: the dir holds the
+aggregate of the runs it was given.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from carrt import records
+from carrt.analysis import games
 from carrt.analysis import markdown as md
 from carrt.analysis.runs import AggregateError, milestone
 from carrt.analysis.stats import BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED
@@ -20,6 +25,10 @@ from carrt.analysis.tables import (
     COMPARISONS_CSV,
     CURVES,
     EXPLORERS_CSV,
+    GAME_COMPARISONS_CSV,
+    GAME_CURVES,
+    GAME_OUTPUTS,
+    GAME_SUMMARY_CSV,
     INPUTS,
     OUTPUTS,
     REGION,
@@ -90,11 +99,29 @@ def comparison_line(c: pd.Series) -> str:
 
 
 def document(agg: Aggregate, command: str) -> str:
-    """summary.md: per env the summary table, the milestone's table and the comparisons."""
-    s = agg.summary
+    """summary.md: per env the summary table, the milestone's table and the comparisons; then,
+    where games without ground truth ran, per game its coverage table and comparisons."""
     skipped = f" ({len(agg.skipped)} incomplete run dirs skipped)" if agg.skipped else ""
+    if not agg.has_minigrid:
+        made = f"Made by `{command}` from {md.plural(len(agg.game_runs), 'run')}{skipped}."
+        lines = ["# carrt aggregate", "", made, ""]
+        lines += games.summary_part(agg.game_summary, agg.game_comparisons, len(agg.game_runs))
+        return "\n".join(lines) + "\n"
     lines = ["# carrt aggregate", "", f"Made by `{command}` from {len(agg.runs)} runs{skipped}."]
     lines.append("")
+    lines += _minigrid(agg)
+    if agg.has_games:
+        lines += [
+            "",
+            *games.summary_part(agg.game_summary, agg.game_comparisons, len(agg.game_runs)),
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def _minigrid(agg: Aggregate) -> list[str]:
+    """summary.md's part on the runs with ground truth, its footer last."""
+    s = agg.summary
+    lines: list[str] = []
     vs = f"fewer iterations than {BASELINE} (medians)"
     for (env, env_id), g in s.groupby(["env", "env_id"], sort=False):
         comps = agg.comparisons
@@ -183,21 +210,46 @@ def document(agg: Aggregate, command: str) -> str:
         "summary_footer", baseline=BASELINE, resamples=BOOTSTRAP_RESAMPLES, seed=BOOTSTRAP_SEED
     )
     lines += ["---", "", *footer]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def write(agg: Aggregate, out: Path, command: str = "python -m carrt.aggregate") -> list[Path]:
     """Write the aggregate's files into `out`, each atomically; returns their paths."""
     out = Path(out)
-    targets = {name: out / name for name in OUTPUTS}
-    inputs = {Path(r) / name for r in agg.runs["run_dir"] for name in INPUTS}
+    kinds = {name: agg.has_minigrid for name in OUTPUTS} | {SUMMARY_MD: True}
+    kinds |= {name: agg.has_games for name in GAME_OUTPUTS}
+    targets = {name: out / name for name in kinds}
+    inputs = {
+        Path(r) / name
+        for frame in (agg.runs, agg.game_runs)
+        if "run_dir" in frame
+        for r in frame["run_dir"]
+        for name in INPUTS
+    }
     clash = [p for p in targets.values() if p.resolve() in inputs]
     if clash:  # cannot happen by name (see OUTPUTS), kept as the guarantee it is
         raise AggregateError(f"refusing to overwrite run files: {clash}")
     text = document(agg, command)
-    records.atomic_write(targets[CURVES], lambda t: agg.curves.to_parquet(t, index=False))
-    records.atomic_write(targets[SUMMARY_CSV], lambda t: agg.summary.to_csv(t, index=False))
-    records.atomic_write(targets[COMPARISONS_CSV], lambda t: agg.comparisons.to_csv(t, index=False))
-    records.atomic_write(targets[EXPLORERS_CSV], lambda t: agg.explorers.to_csv(t, index=False))
-    records.atomic_write(targets[SUMMARY_MD], lambda t: t.write_text(text))
-    return list(targets.values())
+    frames = {
+        CURVES: agg.curves,
+        SUMMARY_CSV: agg.summary,
+        COMPARISONS_CSV: agg.comparisons,
+        EXPLORERS_CSV: agg.explorers,
+        GAME_CURVES: agg.game_curves,
+        GAME_SUMMARY_CSV: agg.game_summary,
+        GAME_COMPARISONS_CSV: agg.game_comparisons,
+    }
+    written = []
+    for name, kept in kinds.items():
+        target = targets[name]
+        if not kept:  # no runs of this kind: an earlier aggregate's file would speak for them
+            target.unlink(missing_ok=True)
+        elif name == SUMMARY_MD:
+            records.atomic_write(target, lambda t: t.write_text(text))
+        elif name.endswith(".parquet"):
+            records.atomic_write(target, lambda t, f=frames[name]: f.to_parquet(t, index=False))
+        else:
+            records.atomic_write(target, lambda t, f=frames[name]: f.to_csv(t, index=False))
+        if kept:
+            written.append(target)
+    return written

@@ -10,6 +10,11 @@ the same instances. A run that did not saturate counts as +inf in the percentile
 `comparisons_frame`). On CascadingLockDoor the same statistics are also given for the
 iterations to the first locked door (`runs.MILESTONES`), and on a map with regions (Distractors'
 hallways) for each region's saturation.
+
+A game without ground truth (Atari, carrt.games) has no saturation: its runs have tables of
+their own (`game_curves_frame`, `game_summary_frame`, `game_comparisons_frame`, the files
+GAME_OUTPUTS), its cells and rooms found against frames, at the same frames for every planner,
+and the minigrid tables never see them.
 """
 
 from __future__ import annotations
@@ -86,6 +91,16 @@ OUTPUTS = (CURVES, SUMMARY_CSV, SUMMARY_MD, COMPARISONS_CSV, EXPLORERS_CSV)
 # explorer without them: what `explorers_frame` compares (issue #13)
 ON_EXPLORER = {"ca_frontier": "frontier", "ca_go_explore": "go_explore"}
 INPUTS = (records.RUN_JSON, records.DISCOVERIES, records.COVERAGE)  # never among OUTPUTS
+# The files of a games' aggregate (runs without ground truth)
+GAME_CURVES = "games_curves.parquet"
+GAME_SUMMARY_CSV = "games_summary.csv"
+GAME_COMPARISONS_CSV = "games_comparisons.csv"
+GAME_OUTPUTS = (GAME_CURVES, GAME_SUMMARY_CSV, GAME_COMPARISONS_CSV)
+# What a game's run is measured by: the rooms it reached (a game with a room byte) and the cells
+GAME_MEASURES = ("rooms", "cells")
+# The shares of the frame budget at which games_summary.csv gives the coverage: the budget and
+# two earlier points, so that a table shows how the curves run as well as where they end
+GAME_CHECKPOINTS = (0.25, 0.5, 1.0)
 
 CURVE_COLUMNS = [
     "env",
@@ -110,6 +125,19 @@ class Aggregate:
     explorers: pd.DataFrame = field(default_factory=pd.DataFrame)  # `explorers_frame`
     inputs: list[Path] = field(default_factory=list)
     skipped: list[Path] = field(default_factory=list)
+    # the runs of games without ground truth, and their frames (empty without such runs)
+    game_runs: pd.DataFrame = field(default_factory=pd.DataFrame)  # `game_runs_frame`
+    game_curves: pd.DataFrame = field(default_factory=pd.DataFrame)
+    game_summary: pd.DataFrame = field(default_factory=pd.DataFrame)
+    game_comparisons: pd.DataFrame = field(default_factory=pd.DataFrame)
+
+    @property
+    def has_minigrid(self) -> bool:
+        return not self.curves.empty
+
+    @property
+    def has_games(self) -> bool:
+        return not self.game_curves.empty
 
 
 def label(planner: str, variant: str) -> str:
@@ -255,14 +283,18 @@ def recipe(config: dict) -> str:
     return hashlib.sha256(json.dumps(kept, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
-def check_groups(runs: pd.DataFrame) -> None:
-    """Warn where one group holds runs of different recipes (MixedGroupWarning)."""
+def check_groups(runs: pd.DataFrame, keys: Sequence[str] = ("env", "env_id", "planner")) -> None:
+    """Warn where one group (of `keys`, the planner last) holds runs of different recipes
+    (MixedGroupWarning)."""
     if "recipe" not in runs:
         return
-    for (env, env_id, planner), g in runs.groupby(["env", "env_id", "planner"], sort=False):
+    for (env, env_id, *more, planner), g in runs.groupby(list(keys), sort=False):
         if g["recipe"].nunique() > 1:
+            where = ", ".join(
+                [env_id, *(f"{k} {v}" for k, v in zip(keys[2:-1], more, strict=True))]
+            )
             warnings.warn(
-                f"{env} ({env_id}) / {planner}: {g['recipe'].nunique()} different configs in one "
+                f"{env} ({where}) / {planner}: {g['recipe'].nunique()} different configs in one "
                 "group "
                 f"(e.g. {g['run_dir'].iloc[0]} and "
                 f"{g.loc[g['recipe'] != g['recipe'].iloc[0], 'run_dir'].iloc[0]}): name what "
@@ -493,25 +525,273 @@ def _compared(env, env_id, metric, column, planner, other, baseline, base) -> di
     }
 
 
+# what a game's group is, beside a minigrid group's (env, env_id, planner): its cell kind too,
+# since two cell kinds count different things
+GAME_KEYS = ("env", "env_id", "cell", "planner")
+
+
+def _game_groups(runs: list[Run]) -> dict[tuple[str, str, str], dict[str, list[Run]]]:
+    """The runs by game (env, env_id, cell kind), then by planner label, in the runs' order."""
+    out: dict[tuple[str, str, str], dict[str, list[Run]]] = {}
+    for run in runs:
+        key = (run.env, run.record["env_id"], str(run.game.get("cell", "")))
+        out.setdefault(key, {}).setdefault(label(run.record["planner"], run.variant), []).append(
+            run
+        )
+    return out
+
+
+def found_by(run: Run, measure: str, frames: np.ndarray) -> np.ndarray:
+    """The run's `measure` ("cells" or "rooms") found within each of `frames`; NaN beyond the
+    frames it played (a run known only up to its end), and NaN for rooms on a game without."""
+    frames = np.asarray(frames, dtype=np.int64)
+    found = run.cell_frames if measure == "cells" else run.room_frames
+    if found is None:
+        return np.full(frames.shape, np.nan)
+    counts = np.searchsorted(np.sort(found), frames, side="right").astype(float)
+    counts[frames > run.frames] = np.nan
+    return counts
+
+
+def _game_grid(group: dict[str, list[Run]], points: int) -> np.ndarray:
+    """0 to the game's largest frame budget in `points` steps, with every run's frame budget
+    and every checkpoint of it (GAME_CHECKPOINTS) on the grid."""
+    budgets = {r.frame_budget for runs in group.values() for r in runs}
+    marks = {int(round(share * b)) for b in budgets for share in GAME_CHECKPOINTS}
+    return np.unique(np.concatenate([make_grid(budgets, points), sorted(marks)]))
+
+
+def game_runs_frame(runs: list[Run]) -> pd.DataFrame:
+    """One row per run of a game without ground truth: what it found within its frame budget
+    and in all, and what it cost."""
+    rows = []
+    for run in runs:
+        r, g = run.record, run.game
+        budget = np.array([run.frame_budget])
+        rows.append(
+            {
+                "env": run.env,
+                "env_id": r["env_id"],
+                "game": str(g.get("game", r["env_id"])),
+                "cell": str(g.get("cell", "")),
+                "planner": label(r["planner"], run.variant),
+                "planner_name": r["planner"],
+                "variant": run.variant,
+                "seed": r["seed"],
+                "instance": r["instance"],
+                "budget": int(r["budget"]),
+                "frame_budget": run.frame_budget,
+                "frames": run.frames,
+                "cells_at_budget": float(found_by(run, "cells", budget)[0]),
+                "rooms_at_budget": float(found_by(run, "rooms", budget)[0]),
+                "cells_found": int(r["positions_found"]),
+                "rooms_found": np.nan if g.get("rooms_found") is None else int(g["rooms_found"]),
+                "best_score": float(g.get("best_score", np.nan)),
+                "lives_lost": float(g.get("lives_lost", np.nan)),
+                "iterations": int(r["iterations"]),
+                "env_steps": int(r["env_steps"]),
+                "wall_s": float(r["wall_s"]),
+                "run_dir": str(run.dir),
+                "recipe": recipe(r.get("config") or {}),
+            }
+        )
+    return sort_frame(pd.DataFrame(rows), extra=["cell", "seed", "instance"])
+
+
+def game_curves_frame(runs: list[Run], grid_points: int) -> pd.DataFrame:
+    """Per game (env, env_id, cell kind), planner and measure: the 5th/50th/95th percentiles
+    of what the runs found against frames, on a grid shared by every planner of that game (0 to
+    its largest frame budget), over the runs that played that far."""
+    frames = []
+    for (env, env_id, cell), group in _game_groups(runs).items():
+        grid = _game_grid(group, grid_points)
+        for planner, part in group.items():
+            for measure in GAME_MEASURES:
+                matrix = np.vstack([found_by(r, measure, grid) for r in part])
+                backing = (~np.isnan(matrix)).sum(axis=0)
+                keep = backing > 0
+                if not keep.any():  # rooms of a game without a room byte
+                    continue
+                p05, p50, p95 = np.nanpercentile(matrix[:, keep], PERCENTILES, axis=0)
+                frames.append(
+                    pd.DataFrame(
+                        {
+                            "env": env,
+                            "env_id": env_id,
+                            "game": str(part[0].game.get("game", env_id)),
+                            "cell": cell,
+                            "planner": planner,
+                            "variant": part[0].variant,
+                            "measure": measure,
+                            "frames": grid[keep],
+                            "p05": p05,
+                            "p50": p50,
+                            "p95": p95,
+                            "runs": backing[keep].astype(np.int64),
+                            "frame_budget": max(r.frame_budget for r in part),
+                        }
+                    )
+                )
+    curves = pd.concat(frames, ignore_index=True)
+    measure = curves["measure"].map(GAME_MEASURES.index)
+    curves = curves.assign(_measure=measure)
+    return sort_frame(curves, extra=["cell", "_measure", "frames"]).drop(columns="_measure")
+
+
+def game_summary_frame(runs: list[Run]) -> pd.DataFrame:
+    """Per game, planner and checkpoint (the shares GAME_CHECKPOINTS of the planner's frame
+    budget): the 5th/50th/95th percentiles over runs of the rooms and cells found within those
+    frames, and the runs' whole-run medians (best score, lives lost, frames, wall time)."""
+    rows = []
+    for (env, env_id, cell), group in _game_groups(runs).items():
+        for planner, part in group.items():
+            budget = max(r.frame_budget for r in part)
+            marks = np.array([int(round(s * budget)) for s in GAME_CHECKPOINTS])
+            found = {m: np.vstack([found_by(r, m, marks) for r in part]) for m in GAME_MEASURES}
+            for k, share in enumerate(GAME_CHECKPOINTS):
+                row = {
+                    "env": env,
+                    "env_id": env_id,
+                    "game": str(part[0].game.get("game", env_id)),
+                    "cell": cell,
+                    "planner": planner,
+                    "planner_name": part[0].record["planner"],
+                    "variant": part[0].variant,
+                    "share": share,
+                    "frames": int(marks[k]),
+                    "frame_budget": budget,
+                    "budget": max(int(r.record["budget"]) for r in part),
+                    "runs": int((~np.isnan(found["cells"][:, k])).sum()),
+                    "instances": len({r.record["instance"] for r in part}),
+                }
+                for measure, matrix in found.items():
+                    values = matrix[:, k][~np.isnan(matrix[:, k])]
+                    qs = np.percentile(values, PERCENTILES) if values.size else [np.nan] * 3
+                    for q, v in zip(PERCENTILES, qs, strict=True):
+                        row[f"{measure}_p{q:02d}"] = float(v)
+                for name, values in (
+                    ("best_score", [r.game.get("best_score", np.nan) for r in part]),
+                    ("lives_lost", [r.game.get("lives_lost", np.nan) for r in part]),
+                    ("run_frames", [r.frames for r in part]),
+                    ("wall_s", [r.record["wall_s"] for r in part]),
+                ):
+                    row[f"{name}_p50"] = float(np.median(np.asarray(values, dtype=float)))
+                rows.append(row)
+    return sort_frame(pd.DataFrame(rows), extra=["cell", "share"])
+
+
+def game_comparisons_frame(runs: list[Run]) -> pd.DataFrame:
+    """Every planner of a game against the baseline of its variant (`baseline_of`) on that
+    game, on the rooms and the cells found within the same frames (the smaller of the two
+    planners' frame budgets), paired by instance where both ran the same instances
+    (`paired_samples`), with `bootstrap_comparison`'s CIs: the median difference, the gain
+    (median / baseline's median - 1, the reduction's opposite: more is better here) and the
+    probability that a run of the planner finds more than the baseline's (ties half)."""
+    rows = []
+    for (env, env_id, cell), group in _game_groups(runs).items():
+        for planner, part in group.items():
+            baseline = baseline_of(part[0].variant, list(group))
+            if planner == baseline or baseline not in group:
+                continue
+            base = group[baseline]
+            frames = min(r.frame_budget for r in (*part, *base))
+            for measure in GAME_MEASURES:
+                row = _game_compared(part, base, measure, frames)
+                if row is not None:
+                    where = {"env": env, "env_id": env_id, "game": str(part[0].game.get("game"))}
+                    rows.append(
+                        {**where, "cell": cell, "planner": planner, "baseline": baseline, **row}
+                    )
+    if not rows:
+        return pd.DataFrame(columns=["env", "env_id", "cell", "measure", "planner", "baseline"])
+    frame = pd.DataFrame(rows)
+    frame = frame.assign(_measure=frame["measure"].map(GAME_MEASURES.index))
+    return sort_frame(frame, extra=["cell", "_measure"]).drop(columns="_measure")
+
+
+def _game_compared(part: list[Run], base: list[Run], measure: str, frames: int) -> dict | None:
+    """One row of `game_comparisons_frame`, None where neither found any (a game without
+    rooms) or a run did not play that far."""
+
+    def frame(group: list[Run]) -> pd.DataFrame:
+        values = [float(found_by(r, measure, np.array([frames]))[0]) for r in group]
+        return pd.DataFrame(
+            {
+                "instance": [r.record["instance"] for r in group],
+                "variant": [r.variant for r in group],
+                "value": values,
+            }
+        )
+
+    other, theirs = frame(part), frame(base)
+    if other["value"].isna().any() or theirs["value"].isna().any():
+        return None
+    other, theirs, paired = paired_samples(other, theirs)
+    a, b = other["value"].to_numpy(), theirs["value"].to_numpy()
+    if paired and len(a) > len(b):  # several runs per instance: its row of them
+        a = a.reshape(len(b), -1)
+    stats = bootstrap_comparison(a, b, paired=paired)
+    # the statistics are of "a before b" (fewer iterations); here more is better, so the gain
+    # is the reduction's opposite and P(more) the complement of P(first)
+    return {
+        "measure": measure,
+        "frames": frames,
+        "paired": paired,
+        "runs": a.size,
+        "baseline_runs": len(b),
+        "p50": stats["median_a"],
+        "baseline_p50": stats["median_b"],
+        "p50_diff": stats["diff"],
+        "diff_ci_low": stats["diff_ci_low"],
+        "diff_ci_high": stats["diff_ci_high"],
+        # + 0.0: no negative zero
+        "gain": -stats["reduction"] + 0.0,
+        "gain_ci_low": -stats["reduction_ci_high"] + 0.0,
+        "gain_ci_high": -stats["reduction_ci_low"] + 0.0,
+        "prob_more": 1.0 - stats["prob_a_first"],
+        "prob_ci_low": 1.0 - stats["prob_ci_high"],
+        "prob_ci_high": 1.0 - stats["prob_ci_low"],
+        "resamples": BOOTSTRAP_RESAMPLES,
+        "bootstrap_seed": BOOTSTRAP_SEED,
+    }
+
+
 def aggregate(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate:
-    """Read every complete run dir under `dirs` and aggregate it (nothing is written)."""
+    """Read every complete run dir under `dirs` and aggregate it (nothing is written): the runs
+    with ground truth (minigrid) into the curves, summary and comparisons, those of games
+    without it (Atari) into the game frames."""
     integer("grid", grid, minimum=2, error=AggregateError)
     dirs = [Path(d) for d in dirs]
     if not dirs:
         raise AggregateError("no dirs given: pass one or more run or sweep dirs")
-    runs, skipped = read_runs(dirs)
-    table = runs_frame(runs)
-    check_groups(table)
-    pooled = with_pools(table)
-    return Aggregate(
-        runs=table,
-        curves=curves_frame(runs, grid),
-        summary=summary_frame(pooled),
-        comparisons=comparisons_frame(pooled),
-        explorers=explorers_frame(pooled),
+    every, skipped = read_runs(dirs)
+    runs = [r for r in every if r.has_ground_truth]
+    games = [r for r in every if not r.has_ground_truth]
+    out = Aggregate(
+        runs=pd.DataFrame(),
+        curves=pd.DataFrame(),
+        summary=pd.DataFrame(),
+        comparisons=pd.DataFrame(),
         inputs=dirs,
         skipped=skipped,
     )
+    if runs:
+        table = runs_frame(runs)
+        check_groups(table)
+        pooled = with_pools(table)
+        out.runs = table
+        out.curves = curves_frame(runs, grid)
+        out.summary = summary_frame(pooled)
+        out.comparisons = comparisons_frame(pooled)
+        out.explorers = explorers_frame(pooled)
+    if games:
+        table = game_runs_frame(games)
+        check_groups(table, GAME_KEYS)
+        out.game_runs = table
+        out.game_curves = game_curves_frame(games, grid)
+        out.game_summary = game_summary_frame(games)
+        out.game_comparisons = game_comparisons_frame(games)
+    return out
 
 
 def read_csv(path: Path) -> pd.DataFrame:
@@ -537,25 +817,33 @@ def load(
         complete, incomplete = find_run_dirs(dirs)
         if complete or incomplete:
             return aggregate(dirs, grid)
-    missing = [d for d in dirs if not (d / CURVES).is_file()]
+    missing = [d for d in dirs if not (d / CURVES).is_file() and not (d / GAME_CURVES).is_file()]
     if missing:
         where = ", ".join(str(d) for d in missing)
         raise AggregateError(
-            f"no run dirs (with {records.RUN_JSON}) and no {CURVES} (from python -m "
-            f"carrt.aggregate) under {where}"
+            f"no run dirs (with {records.RUN_JSON}) and no {CURVES} or {GAME_CURVES} (from "
+            f"python -m carrt.aggregate) under {where}"
         )
-    curves = pd.concat([pd.read_parquet(d / CURVES) for d in dirs], ignore_index=True)
-    if "variant" not in curves:  # an aggregate from before variants
-        curves["variant"] = ""
+
+    def parquet(name: str) -> pd.DataFrame:
+        frames = [pd.read_parquet(d / name) for d in dirs if (d / name).is_file()]
+        return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
     def both(name: str) -> pd.DataFrame:
         frames = [read_csv(d / name) for d in dirs if (d / name).is_file()]
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
+    curves = parquet(CURVES)
+    if not curves.empty and "variant" not in curves:  # an aggregate from before variants
+        curves["variant"] = ""
+    game_curves = parquet(GAME_CURVES)
     return Aggregate(
         runs=pd.DataFrame(),
-        curves=sort_frame(curves),
+        curves=sort_frame(curves) if not curves.empty else curves,
         summary=both(SUMMARY_CSV),
         comparisons=both(COMPARISONS_CSV),
         explorers=both(EXPLORERS_CSV),
+        game_curves=game_curves,
+        game_summary=both(GAME_SUMMARY_CSV),
+        game_comparisons=both(GAME_COMPARISONS_CSV),
     )
