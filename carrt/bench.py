@@ -797,8 +797,78 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
         print(f"  {name:40s} {sec * 1e6:9.1f} us/iteration   {sec / base:5.2f}x ALE's floor")
 
 
+def bench_atari_sweep(iterations: int = 20000, cores: int = 2) -> None:
+    """What experiments/figure/atari.yaml costs, for sizing it: per game and planner its sweep
+    lists, one run of `iterations` (carrt.run's, composed as the sweep composes it) and the CPU
+    time it took per iteration (time.process_time: the core's share the run had, which other
+    processes on the machine inflate less than its wall time), beside the CPU time of ALE's own
+    4 frames in the same process; then the whole sweep at those costs (its seeds x its budget,
+    per game and planner) on `cores` cores, and how many (game, planner) pairs an hour holds."""
+    from pathlib import Path
+
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from carrt.games.atari import AtariGame
+    from carrt.games.cells import CellSpec
+    from carrt.run import explore
+
+    # the sweep's own lists, as Hydra's config holds them
+    conf = str(Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        figure = hydra_compose(
+            config_name="config", overrides=["+figure=atari"], return_hydra_config=True
+        )
+    params = figure.hydra.sweeper.params
+    games = str(params["+atari_game"]).split(",")
+    planners = str(params["planner"]).split(",")
+    parsed = OverridesParser.create().parse_overrides([f"seed={params['seed']}"])[0]
+    seeds = len(list(parsed.sweep_iterator()))
+    budget = int(figure.budget)
+
+    ale = AtariGame("ALE/MontezumaRevenge-v5", CellSpec("montezuma", "montezuma")).ale
+    start = time.process_time()
+    for i in range(iterations):
+        if i % 100 == 0:
+            ale.reset_game()
+        for _ in range(4):
+            ale.act(ale.getLegalActionSet()[i % 18])
+    frames = (time.process_time() - start) / iterations
+    print(
+        f"atari sweep (experiments/figure/atari.yaml): one run of {iterations} iterations per "
+        "game and planner, CPU time per iteration"
+    )
+    print(f"  {'ALE: 4 frames of act (MontezumaRevenge)':44s} {frames * 1e3:6.3f} ms")
+    costs = []
+    for game in games:
+        for planner in planners:
+            cfg = compose(
+                ["+figure=atari", f"+atari_game={game}", f"planner={planner}"]
+                + [f"budget={iterations}", "progress=false"]
+            )
+            start = time.process_time()
+            explore(cfg)
+            sec = (time.process_time() - start) / iterations
+            costs.append(sec)
+            name = f"{cfg.env.game} {planner}"
+            print(f"  {name:44s} {sec * 1e3:6.3f} ms   {sec / frames:5.2f}x ALE's 4 frames")
+    total = sum(costs) * seeds * budget
+    mean = statistics.mean(costs)
+    hour = 3600 * cores / (mean * seeds * budget)
+    print(
+        f"  the sweep: {len(costs)} (game, planner) pairs x {seeds} seeds x {budget} iterations: "
+        f"{total:,.0f} CPU s, {total / cores / 60:.1f} min on {cores} cores"
+    )
+    print(
+        f"  a pair costs {mean * seeds * budget / cores / 60:.1f} min on {cores} cores at the "
+        f"mean cost ({mean * 1e3:.3f} ms/iteration): an hour holds {hour:.1f} pairs"
+    )
+
+
 SECTIONS: dict[str, Callable[[], None]] = {
     "atari": bench_atari,
+    "atari_sweep": bench_atari_sweep,
     "sim": bench_sim,
     "planners": bench_planners,
     "ca_rrt": bench_ca_rrt,

@@ -14,3 +14,16 @@ def test_the_planners_section_repeats_its_rounds_and_prints_every_planner(capsys
         assert f"\n  {name} " in out
     assert "a run's slowest round took" in out
     assert "the slowest, " in out
+
+
+def test_the_atari_sweep_section_prints_every_game_and_planner_and_the_total(capsys):
+    from carrt.bench import bench_atari_sweep
+
+    bench_atari_sweep(iterations=20)
+    out = capsys.readouterr().out
+    for game in ("MontezumaRevenge", "Venture", "PrivateEye"):
+        for planner in ("rrt", "weighted_rrt"):
+            assert f"  {game} {planner} " in out, out
+    assert out.count("x ALE's 4 frames") == 6
+    assert "the sweep: 6 (game, planner) pairs x 10 seeds x 40000 iterations:" in out
+    assert "an hour holds" in out

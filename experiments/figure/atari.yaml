@@ -14,16 +14,17 @@
 # Bellemare et al. (2016), as Pitfall and Freeway are, but carrt knows no room of Pitfall, and
 # Freeway is one screen (experiments/atari_game/ has both, to swap in).
 #
-# The size: 60 minutes of 2 cores for the planners the issue names on Atari (rrt,
-# weighted_rrt, ca_rrt, go_explore, ca_go_explore, frontier, ca_frontier on every game, HS-RRT
-# on Montezuma), 22 (game, planner) pairs. Measured, one process at a time, under the load of
-# other sweeps (the CPU time of `carrt.run.explore`, 50,000 iterations each of rrt and
-# weighted_rrt on each game): 0.49-0.77 ms of CPU per iteration, about 0.6 ms, against ALE's
-# 0.4 ms of 4 frames. 22 pairs x 10 seeds x 40,000 iterations x 0.6 ms = 5,280 CPU seconds,
-# 44 minutes on 2 cores, the rest of the hour left for planners that cost more per iteration
-# (CA-RRT asks its network). Today's two planners: 6 pairs, 12 minutes. README, "Real games",
-# has the commands that measured it. 10 seeds, not fewer at a larger budget, so that the 5th
-# and 95th percentiles and the paired CIs rest on 10 runs.
+# The size: at most 60 minutes of 2 cores for the planners the issue names on Atari (rrt,
+# weighted_rrt, ca_rrt, go_explore, ca_go_explore, frontier, ca_frontier on every game, HS-RRT on
+# Montezuma): 22 (game, planner) pairs. `python -m carrt.bench --only atari_sweep` runs 20,000
+# iterations of each pair listed below and prints the CPU time per iteration (here, while other
+# sweeps held the 2 cores, load average about 18): ALE's own 4 frames 0.436 ms; the RRTs
+# 0.577-0.927 ms, 0.696 on average. At that cost a pair is 10 seeds x 40,000 iterations x 0.696 ms
+# = 278 CPU s, 2.3 minutes on 2 cores: the 6 pairs of today's two planners 13.9 minutes, the 22
+# pairs 51 minutes, the rest of the hour for planners that cost more per iteration (CA-RRT asks
+# its network). 10 seeds rather than fewer at a larger budget, so that the 5th and 95th
+# percentiles and the paired CIs rest on 10 runs. SCALE=smoke's 24 runs of 1,000 iterations:
+# README, "Real games", has their time.
 #
 # Adding a planner once it runs on Atari: its name on the planner line below. A planner that
 # runs on some of the games only (HS-RRT replays a demonstration of Montezuma) gets a file of
