@@ -113,6 +113,11 @@ def coverage_table(summary: pd.DataFrame) -> list[str]:
     return md.table(header, rows)
 
 
+def signed(value: float) -> str:
+    """A difference of counts, its sign always written: `+2`, `-1,250.5`, `+0`."""
+    return ("-" if value < 0 else "+") + md.count(abs(value))
+
+
 def comparison_line(c: pd.Series) -> str:
     """One planner against the baseline on one measure within the same frames, with its CIs."""
     pairing = "paired by instance" if c["paired"] else "unpaired"
@@ -121,7 +126,7 @@ def comparison_line(c: pd.Series) -> str:
         f"- **{c['planner']}** vs {c['baseline']}, {what} in {md.count(c['frames'])} frames "
         f"({md.plural(int(c['runs']), 'run')} and {int(c['baseline_runs'])}, {pairing}): "
         f"medians {md.count(c['p50'])} and {md.count(c['baseline_p50'])}, difference "
-        f"{c['p50_diff']:+g} [{c['diff_ci_low']:+g}, {c['diff_ci_high']:+g}], "
+        f"{signed(c['p50_diff'])} [{signed(c['diff_ci_low'])}, {signed(c['diff_ci_high'])}], "
         f"{_gain(c)}; P({c['planner']} finds more) = {md.probability(c['prob_more'])} "
         f"[{md.probability(c['prob_ci_low'])}, {md.probability(c['prob_ci_high'])}]"
     )
