@@ -130,6 +130,25 @@ def test_states_are_kept_once_per_key(montezuma):
     assert isinstance(later, Snapshot) and later != (*start[:2], None)
 
 
+def test_venture_s_opening_is_told_apart_by_its_frame_and_ends_where_its_spec_says():
+    """Venture ignores the joystick for its first `intro_frames` frames (GameSpec): states there
+    are told apart by their frame number, so that a one-action expansion gets past the opening;
+    after it the key is the RAM fields' again, and the player moves."""
+    game = AtariGame("ALE/Venture-v5", cell("room"))
+    intro = GAMES["Venture"].intro_frames // game.frameskip
+    right = game.action_names.index("RIGHT")
+    start = game.reset()
+    states = [start]
+    for _ in range(intro + 2):
+        game.step(right)
+        states.append(game.snapshot())
+    frozen, moved = states[: intro + 1], states[intro + 1 :]
+    assert {s[:2] for s in frozen} == {start[:2]}  # the opening: the player stands still
+    assert len(set(frozen)) == len(frozen)  # yet each is a state of its own
+    assert moved[0][:2] != start[:2]  # then the player moves
+    assert moved[0][2][-1] == moved[1][2][-1] == GAMES["Venture"].intro_frames
+
+
 def test_the_weights_files_equalities_hold(montezuma):
     """conf/weights/atari.yaml: from the start, each diagonal moves as its horizontal part,
     UPFIRE as FIRE, DOWNFIRE as DOWN, each diagonal jump as its sideways jump."""
@@ -183,6 +202,8 @@ def test_games_other_than_montezuma_run(tmp_path):
     for game, kind in (("Venture", "room"), ("PrivateEye", "room"), ("Freeway", "downscaled")):
         _, result, _ = explore(cfg("planner=rrt", f"env.game={game}", f"cell={kind}"))
         assert result.iterations == 200 and result.positions_found >= 1, game
+        # the tree grows past its start: a game's opening is no wall (Venture's, below)
+        assert result.tree_size > 1, game
     assert set(GAMES) == {"MontezumaRevenge", "Pitfall", "Venture", "PrivateEye", "Freeway"}
 
 

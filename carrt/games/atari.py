@@ -84,6 +84,11 @@ class GameSpec:
     # below
     y_up: bool = False
     default_cell: str = "downscaled"
+    # the frames at an episode's start during which the game ignores the joystick (Venture's
+    # opening). States in them are told apart by their frame number: otherwise every state of
+    # the opening has the start's key, the tree keeps none of them, and a planner that expands
+    # one action at a time never gets past it
+    intro_frames: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -128,7 +133,9 @@ GAMES: dict[str, GameSpec] = {
         # jumps across the screen's edge, robustified/goexplore_py/pitfall_env.py)
         GameSpec("Pitfall", x=97, y=105),
         # Venture's rooms: 0-9 (AtariARI: current_room=90, "0 to 9")
-        GameSpec("Venture", x=85, y=26, room=90, rooms=10),
+        # Its player first moves at the 16th action whatever the actions (64 frames), the same for
+        # every constant action of the 18 (tests/test_games.py checks that it moves after)
+        GameSpec("Venture", x=85, y=26, room=90, rooms=10, intro_frames=64),
         # Private Eye's room byte (AtariARI: room_number=92) took 0-15 walking right from the
         # start; the box holds 32 rooms side by side
         GameSpec("PrivateEye", x=63, y=86, room=92, rooms=32),
@@ -289,6 +296,10 @@ class AtariGame:
             if a is not None
         )
         fields_of = itemgetter(*fields)
+        intro = spec.intro_frames
+        if intro:
+            frame = self.ale.getEpisodeFrameNumber
+            return lambda ram, lives: (fields_of(ram), lives, min(frame(), intro))
         return lambda ram, lives: (fields_of(ram), lives)
 
     @property
