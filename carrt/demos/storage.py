@@ -17,10 +17,15 @@ written by `minari.create_dataset_from_buffers` (no jax needed) and readable by
 - a ``carrt`` entry in the same metadata.json (Minari keeps extra metadata keys): the env id,
   instance, env kwargs, source ("human" or "scripted"), demonstration name and carrt version,
   which `load_demo` reads back. Nothing lives outside Minari's files.
+- An Atari game's demonstration (`env_id` ALE/<Game>-v5) is the same dataset with an Atari
+  episode's observations and infos: the first-person view per step, the RAM, the player's
+  position, the lives and each screen's digest (carrt.demos.atari says what and why).
 
 `load_demo` verifies what it loads: that the dataset exists and is readable, that it is on the
 env and instance asked for, and that replaying its actions through the `Simulator` reproduces
 its stored observations, so that a demonstration can never be silently replayed on another map.
+An Atari demonstration is replayed through gymnasium's own `env.step` instead
+(`carrt.demos.atari.verify_replay`): its RAM, screens, views, positions, lives, rewards and end.
 """
 
 from __future__ import annotations
@@ -205,7 +210,8 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     # (minari.load_dataset(<dir name>) finds it by its dir, under MINARI_DATASETS_PATH)
     stem = path.name if _MINARI_NAME.fullmatch(path.name) else "carrt_demo"
     dataset_id = stem if _VERSIONED.fullmatch(stem) else f"{stem}-v0"
-    episode = _record_episode(demo)
+    atari = _atari(demo.env_id)
+    episode = atari.record_episode(demo) if atari else _record_episode(demo)
     spec = gym.spec(demo.env_id)
     spec = dataclasses.replace(spec, kwargs={**spec.kwargs, **dict(demo.env_kwargs)})
     carrt_meta = {
@@ -216,9 +222,13 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
         "source": demo.source,
         "name": name,
         "carrt_version": _carrt_version(),
-        "observations": "minigrid's 7x7x3 image encoding and direction per step (the mission is "
-        "left out); infos.agent_pos is the agent's cell",
+        "observations": atari.OBSERVATIONS
+        if atari
+        else "minigrid's 7x7x3 image encoding and direction per step (the mission is left out); "
+        "infos.agent_pos is the agent's cell",
     }
+    if atari:
+        carrt_meta["game"] = "atari"
     json.dumps(carrt_meta)  # fail here, before anything is written, on unserializable kwargs
 
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -241,11 +251,11 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
                 dataset_id=dataset_id,
                 buffer=[buffer],
                 env=spec,
-                action_space=spaces.Discrete(7),
-                observation_space=observation_space(),
+                action_space=atari.action_space(demo) if atari else spaces.Discrete(7),
+                observation_space=atari.observation_space() if atari else observation_space(),
                 requirements=[
                     f"carrt=={_carrt_version()}",
-                    f"minigrid=={_version('minigrid')}",
+                    *(atari.requirements() if atari else [f"minigrid=={_version('minigrid')}"]),
                     f"gymnasium=={_version('gymnasium')}",
                 ],
                 jpeg_encoding=False,  # lossless: loading compares observations exactly
@@ -475,12 +485,28 @@ def _stamp(data_dir: Path) -> tuple:
     )
 
 
+def _atari(env_id: str):
+    """carrt.demos.atari when `env_id` is an ALE game's (imported then: it needs ale-py)."""
+    if not str(env_id).startswith("ALE/"):
+        return None
+    from carrt.demos import atari
+
+    return atari
+
+
 def _load(name, root: Path, data_dir: Path, env_id, instance, verify: bool) -> Demonstration:
     fix = _fix_for(str(name), root)
     metadata = _read_metadata(data_dir, fix)
     meta = metadata["carrt"]
     episode, seed = _read_episode(data_dir, fix)
-    actions, image, direction, agent_pos = _check_episode(episode, data_dir / MAIN_FILE, fix)
+    atari = _atari(meta["env_id"])
+    if atari:
+        actions = np.asarray(episode.actions, dtype=np.int64).reshape(-1)
+        stored = atari.check_episode(episode, len(actions))
+        if isinstance(stored, str):
+            raise DemoFileError(f"{data_dir / MAIN_FILE}: {stored}; {fix}")
+    else:
+        actions, image, direction, agent_pos = _check_episode(episode, data_dir / MAIN_FILE, fix)
 
     where = f"{name!r} ({root})"
     if seed is not None and int(seed) != int(meta["instance"]):
@@ -508,7 +534,14 @@ def _load(name, root: Path, data_dir: Path, env_id, instance, verify: bool) -> D
         env_kwargs=dict(meta["env_kwargs"]),
         name=root.name,
     )
-    if verify:
+    if verify and atari:
+        problem = atari.verify_replay(demo, stored)
+        if problem is not None:
+            raise DemoMismatchError(
+                f"this demonstration does not replay through gymnasium's env.step: replaying "
+                f"{where} on {demo.env_id} (seed {demo.instance}) {problem}; {fix}"
+            )
+    elif verify:
         verify_replay(demo, image, direction, agent_pos, where, fix)
     return demo
 

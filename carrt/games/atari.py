@@ -295,6 +295,11 @@ class AtariGame:
     def has_position(self) -> bool:
         return self.spec.has_position
 
+    def position_of(self, ram: bytes) -> tuple[int, int]:
+        """The position in the sampling box of a state whose RAM is `ram` (its first two
+        fields)."""
+        return self._position(ram)
+
     @property
     def has_rooms(self) -> bool:
         return self.spec.has_rooms
@@ -386,25 +391,35 @@ class AtariGame:
         player is found from RAM: on Montezuma its sprite's middle stands at screen row
         323 - y and column x + 4 (measured against its face pixels, colour 228 in red,
         which Go-Explore finds it by)."""
-        spec = self.spec
-        view = spec.extra.get("view")
-        if view is None:
-            raise NoView(
-                f"{self.name} has no first-person view for a cloned policy: carrt knows where "
-                "the player is drawn on MontezumaRevenge only"
-            )
-        ram = self.ale.getRAM()
-        row0, col0 = view
-        row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
-        half = VIEW // 2
-        frame = self.ale.getScreenRGB()
-        padded = np.zeros((frame.shape[0] + VIEW, frame.shape[1] + VIEW, 3), dtype=np.uint8)
-        padded[half : half + frame.shape[0], half : half + frame.shape[1]] = frame
-        return padded[row : row + VIEW, col : col + VIEW].copy()
+        return view_window(self.spec, self.ale.getRAM(), self.ale.getScreenRGB())
 
     def frame(self) -> np.ndarray:
         """The current screen, RGB."""
         return self.ale.getScreenRGB()
+
+
+def has_view(spec: GameSpec) -> bool:
+    """Whether carrt knows where the game draws its player (a first-person view)."""
+    return spec.extra.get("view") is not None
+
+
+def view_window(spec: GameSpec, ram: np.ndarray | bytes, frame: np.ndarray) -> np.ndarray:
+    """The first-person view of a screen `frame` (RGB) whose RAM is `ram`
+    (`AtariGame.first_person_view`): of any emulator, so that a replay through gymnasium's env
+    computes it as a run does."""
+    view = spec.extra.get("view")
+    if view is None:
+        games = [g.name for g in GAMES.values() if has_view(g)]
+        raise NoView(
+            f"{spec.name} has no first-person view for a cloned policy: carrt knows where "
+            f"the player is drawn on {', '.join(games)} only"
+        )
+    row0, col0 = view
+    row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
+    half = VIEW // 2
+    padded = np.zeros((frame.shape[0] + VIEW, frame.shape[1] + VIEW, 3), dtype=np.uint8)
+    padded[half : half + frame.shape[0], half : half + frame.shape[1]] = frame
+    return padded[row : row + VIEW, col : col + VIEW].copy()
 
 
 class FirstStates(CellDiscoveries):
