@@ -19,6 +19,7 @@ In a browser, on a machine without a screen (carrt/recorder/):
 
     python -m carrt.record --web env=dual_hallway demo.name=mine
     python -m carrt.record --web --port 8765 env=cascading_lock_door instance=1000001
+    python -m carrt.record --web env=atari demo.name=mine    (Montezuma's Revenge)
     python -m carrt.record --resume outputs/demos/journals/mine.jsonl
     python -m carrt.record --finish outputs/demos/journals/mine.jsonl
 
@@ -29,7 +30,10 @@ last step), counts the steps and the positions found, and its Finish button save
 dataset `<demos_dir>/<demo.name>-<digest>` (demo.name defaults to <env>_<instance>; the digest
 is of the recording's content, as a checkpoint's name is, so no dataset is ever overwritten),
 checks that it replays exactly, and shows the commands that train on it and run CA-RRT with
-it. Every step goes to a journal (`<demos_dir>/journals/*.jsonl`) as it is taken: `--resume
+it. On an Atari game (`env=atari`) the page shows the screen and the 56x56 window around the
+player, the arrows are the joystick and Space is fire, held together for the combined actions
+(UPRIGHT, RIGHTFIRE, ...), N waits a step, and the dataset is replayed through gymnasium's
+`env.step`. Every step goes to a journal (`<demos_dir>/journals/*.jsonl`) as it is taken: `--resume
 JOURNAL` continues a recording whose server stopped, `--finish JOURNAL` saves it without a
 browser. `--host ADDRESS` serves on another address than 127.0.0.1, with a warning. Flags may
 stand before, between or after the overrides.
@@ -229,6 +233,14 @@ def keyboard(argv: list[str]) -> int:
         instance = integer("instance", cfg.instance, minimum=0)
     except ValueError as e:
         print(f"carrt.record: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    if "game" in cfg.env:  # an Atari game's env (carrt.recorder.cli.game_of)
+        print(
+            f"carrt.record: env={cfg.env.name} is an Atari game, which minigrid's window does "
+            f"not play: record it in the browser, `python -m carrt.record --web "
+            f"{' '.join(argv)}`",
+            file=sys.stderr,
+        )
         return EXIT_USAGE
     out = Path(cfg.out or f"outputs/demos/{cfg.env.name}_{instance}")
     if out.exists():

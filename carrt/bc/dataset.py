@@ -10,6 +10,12 @@ from carrt.sim import Simulator
 
 def replay_views(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
     """(views, actions): the first-person view (56x56x3 uint8) the player saw before each action."""
+    if str(demo.env_id).startswith("ALE/"):  # carrt.demos.atari's demonstrations
+        raise ValueError(
+            f"demonstration {demo.name or demo.env_id!r} is on an Atari game ({demo.env_id}): "
+            "carrt's behaviour cloning learns from minigrid demonstrations only so far (its "
+            "network has minigrid's 7 actions); record a minigrid map to clone"
+        )
     sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
     views, actions = [], []
     for action in demo.actions:

@@ -267,8 +267,9 @@ def verify_replay(demo: Demonstration, stored: dict[str, np.ndarray]) -> str | N
             for step, action in enumerate(demo.actions, start=1):
                 frame, reward, terminated, truncated, _ = env.step(int(action))
                 problem = differs(step, frame)
-                if problem is None and float(reward) != stored["rewards"][step - 1]:
-                    problem = f"reward {reward}, the demonstration says {stored['rewards'][step - 1]}"
+                said = stored["rewards"][step - 1]
+                if problem is None and float(reward) != said:
+                    problem = f"reward {reward}, the demonstration says {said}"
                 if problem is None and (terminated, truncated) != (
                     bool(stored["terminations"][step - 1]),
                     bool(stored["truncations"][step - 1]),

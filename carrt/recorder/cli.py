@@ -19,8 +19,8 @@ EXIT_USAGE = 2
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 # a recording's label names its dataset dir and Minari's dataset id: Minari's name syntax
 LABEL = re.compile(r"[-_\w]+")
-# what of the recorder's overrides a run on the same game repeats (its env and rules)
-RUN_GROUPS = ("env", "rules")
+# what of the recorder's overrides a run on the same game repeats (its env, rules and cell)
+RUN_GROUPS = ("env", "rules", "cell")
 
 
 class UsageError(ValueError):
@@ -37,10 +37,20 @@ def _parsed(overrides: list[str]) -> list[Any]:
     return OverridesParser.create().parse_overrides(overrides)
 
 
+def game_of(env) -> str:
+    """The game family of an env config: an Atari game's has a `game` key (its schema's, as
+    `carrt.run.is_game` reads it), a minigrid map's none."""
+    return "atari" if "game" in env else "minigrid"
+
+
 def label_of(cfg, overrides: list[str], instance: int) -> str:
-    """`demo.name` when the command line gives it, else <env>_<instance>."""
+    """`demo.name` when the command line gives it, else <env>_<instance> (an Atari game's:
+    <Game>_<instance>)."""
     given = [o for o in _parsed(overrides) if o.key_or_group == "demo.name"]
-    label = str(cfg.demo.name) if given else f"{cfg.env.name}_{instance}"
+    name = cfg.env.name
+    if game_of(cfg.env) == "atari":
+        name = str(cfg.env.id).removeprefix("ALE/").removesuffix("-v5")
+    label = str(cfg.demo.name) if given else f"{name}_{instance}"
     if not LABEL.fullmatch(label):
         raise UsageError(
             f"demo.name={label!r} is not a recording name: it names the dataset dir under "
@@ -79,7 +89,7 @@ def new_recording(overrides: list[str]) -> tuple[Any, dict[str, Any]]:
             "drop out=, and set demo.name=<name> for the name"
         )
     label = label_of(cfg, overrides, instance)
-    kind = str(cfg.env.get("game", "minigrid"))
+    kind = game_of(cfg.env)
     setup = {
         "env": str(cfg.env.name),
         "env_id": str(cfg.env.id),
@@ -88,6 +98,16 @@ def new_recording(overrides: list[str]) -> tuple[Any, dict[str, Any]]:
         "tile_size": integer("map_tile_size", cfg.map_tile_size, minimum=1),
         "run_overrides": run_overrides(overrides),
     }
+    if kind == "atari":
+        from carrt.demos.atari import env_kwargs_of
+
+        env = OmegaConf.to_container(cfg.env, resolve=True)
+        # gymnasium's keywords (the dataset's env_kwargs) and the cell the page counts
+        setup.update(
+            env_kwargs=env_kwargs_of(env),
+            cell=OmegaConf.to_container(cfg.cell, resolve=True),
+        )
+        del setup["tile_size"]
     game = make_game(kind, setup)
     header = {
         "game": kind,

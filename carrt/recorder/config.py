@@ -12,6 +12,8 @@ from carrt.demos.shipped import DEMO_INSTANCE
 
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 CONFIG_NAME = "carrt_record"
+# conf/config.yaml's search path: env=atari lives in carrt/games/conf
+SEARCH_PATH = "hydra.searchpath=[pkg://carrt.games.conf]"
 
 
 @dataclass
@@ -21,6 +23,8 @@ class RecordConfig:
         default_factory=lambda: [
             "_self_",
             {"demo": "dual_hallway"},
+            # every env's keys (conf/env_defaults.yaml), which an Atari env's schema overrides
+            "env_defaults",
             {"env": "dual_hallway"},
             {"rules": "ours"},
         ]
@@ -29,6 +33,8 @@ class RecordConfig:
     demo: Any = None  # not used here
     # the env rules (conf/rules/): a paper env's yaml passes them on
     rules: Any = None
+    # an Atari game's cell (conf/cell/, set by env=atari): what the page counts as found
+    cell: Any = None
     # the map instance: env.reset(seed=instance)
     instance: int = DEMO_INSTANCE
     # the dataset dir written on exit; default outputs/demos/<env.name>_<instance>
@@ -50,4 +56,4 @@ def compose_config(overrides: list[str]):
 
     ConfigStore.instance().store(name=CONFIG_NAME, node=RecordConfig)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        return compose(config_name=CONFIG_NAME, overrides=overrides)
+        return compose(config_name=CONFIG_NAME, overrides=[SEARCH_PATH, *overrides])

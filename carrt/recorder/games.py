@@ -5,10 +5,11 @@ page's legend and key map), the frames to show, a step, an undo (replaying the a
 the start), what the tester has found so far, and to save the actions as a dataset. A game is
 one class here and one entry of `GAMES`, named by its env config's `game` key (absent: minigrid).
 
-Atari plugs in here: an `AtariGame` whose bindings are the joystick's directions and fire
-(ALE's 18 actions, e.g. arrow keys and their diagonals with and without space), whose one frame
-is the screen, and whose `save` writes its own dataset format, with `GAMES["atari"]` pointing at
-it. Nothing else of the recorder changes. (It is not written yet: `env=atari` is another issue.)
+Two games: `MinigridGame` (any MiniGridEnv, through gymnasium's `env.step`) and `AtariGame` (an
+ALE game through carrt's `carrt.games.atari.AtariGame`: the joystick and fire as chords of
+keys, the screen and the first-person view, undo by the game contract's restore). A chord
+binding's keys combine: the page sends every chord key held at a key press, joined by "+"
+(`CHORD`), and the game reads the action off the set.
 """
 
 from __future__ import annotations
@@ -24,15 +25,20 @@ import numpy as np
 
 from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
+CHORD = "+"  # joins the chord keys held at a key press (no KeyboardEvent.key holds a "+" alone)
+
 
 @dataclass(frozen=True)
 class Binding:
-    """One action's keys: `keys` are the browser's KeyboardEvent.key values."""
+    """One action's keys: `keys` are the browser's KeyboardEvent.key values. A `chord` binding
+    is one part of an action that the keys held together make (Atari's joystick and fire): its
+    `action` is -1, and the game reads the action off the chord (`action_of`)."""
 
     keys: tuple[str, ...]
     action: int
     label: str  # how the legend shows the keys
     what: str  # what the action does
+    chord: bool = False
 
 
 @dataclass(frozen=True)
@@ -46,8 +52,11 @@ class Saved:
 
 class Game(Protocol):
     kind: ClassVar[str]
-    # the frames the page shows, in order: (id, caption)
-    frames_shown: ClassVar[tuple[tuple[str, str], ...]]
+    # the frames the page shows, in order: (id, caption), or (id, caption, width, height) in
+    # CSS pixels
+    frames_shown: ClassVar[tuple[tuple, ...]]
+    # the legend's rows beside the bindings: (keys, what)
+    notes: ClassVar[tuple[tuple[str, str], ...]]
     # what rebuilds the game (JSON): the journal's header keeps it
     setup: dict[str, Any]
     # the tiles of its Tiled frames (RGB arrays), appended to only
@@ -57,9 +66,12 @@ class Game(Protocol):
     def bindings(self) -> Sequence[Binding]: ...
     def action_of(self, key: str) -> int | None: ...
     def play(self, actions: Sequence[int]) -> None:
-        """Start over and play `actions` (a resume, an undo)."""
+        """Start over and play `actions` (a resume)."""
 
     def step(self, action: int) -> None: ...
+    def undo(self, actions: Sequence[int]) -> None:
+        """Take back the last step; `actions` are the steps left."""
+
     def ended(self) -> str | None:
         """Why no further step can be taken (the episode terminated), or None."""
 
@@ -68,8 +80,9 @@ class Game(Protocol):
         RGB arrays, only ever appended to; a game without tiles has none)."""
 
     def status(self) -> dict[str, Any]:
-        """`found` and `total` (what the tester has reached against what can be) with their
-        `unit`, and `details`: (label, value) pairs the page lists."""
+        """`found` and `total` (what the tester has reached against what can be; None where
+        the game cannot say) with their `unit`, and `details`: (label, value) pairs the page
+        lists."""
 
     def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved: ...
 
@@ -194,6 +207,7 @@ class MinigridGame:
         Binding(("Shift", "PageDown"), DROP, "Shift / PgDn", "drop what is carried"),
         Binding(("Enter",), DONE, "Enter", "done"),
     )
+    notes = ()
 
     def __init__(self, setup: dict[str, Any]):
         import gymnasium as gym
@@ -232,6 +246,10 @@ class MinigridGame:
         self.found = {self._position()}
         for action in actions:
             self.step(action)
+
+    def undo(self, actions: Sequence[int]) -> None:
+        # minigrid's env has no exact restore of its own: the steps left, played again
+        self.play(actions)
 
     def step(self, action: int) -> None:
         if self._ended is not None:
@@ -288,39 +306,270 @@ class MinigridGame:
         )
 
     def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved:
-        """A Minari dataset `<demos_dir>/<label>-<digest>`, named by its content as a cloned
-        policy's checkpoint is (the same digest of env, instance, kwargs and actions), then
-        loaded back, which replays it and compares every stored observation. The same
-        recording saved twice is the same dataset, kept; nothing is ever overwritten."""
-        from carrt.bc.checkpoint import demo_digest
-        from carrt.demos import load_demo, save_demo
+        """A Minari dataset `<demos_dir>/<label>-<digest>`, loaded back, which replays it
+        through carrt's Simulator and compares every stored observation (`save_named`)."""
+        return save_named(self, actions, label, demos_dir, "carrt's Simulator")
 
-        if not actions:
-            raise ValueError("no step was taken: a demonstration needs at least one action")
-        demo = self.demonstration(actions)
-        path = Path(demos_dir) / f"{label}-{demo_digest(demo)[:12]}"
-        if path.exists():
-            note = f"{path} already held this recording: kept, not written again"
-        else:
-            # absolute: Minari joins a relative MINARI_DATASETS_PATH onto itself
-            save_demo(self.demonstration(actions, name=path.name), path.resolve())
-            note = f"wrote {path}"
-        loaded = load_demo(str(path), env_id=self.env_id, instance=self.instance, verify=True)
-        if loaded.actions != demo.actions:  # a foreign dir under our name: never overwritten
-            raise FileExistsError(
-                f"{path} holds another demonstration ({len(loaded.actions)} actions, not this "
-                f"recording's {len(demo.actions)}): move it away and finish again"
+
+# -- Atari ------------------------------------------------------------------------------------
+
+# the joystick's directions, as the chord keys name them, and the ALE action's name for each
+_DIRECTIONS = {"ArrowUp": "UP", "ArrowDown": "DOWN", "ArrowLeft": "LEFT", "ArrowRight": "RIGHT"}
+_FIRE = " "
+
+
+@dataclass
+class _Step:
+    """One state of the recording: the game's snapshot, what the page shows of it (PNGs, None
+    until asked for: ALE's restore does not restore the screen, so a frame is kept with its
+    state), the room it is in, why the episode ended there (or None) and the action's name."""
+
+    state: Any
+    room: Any
+    ended: str | None
+    action: str
+    shown: dict[str, bytes] | None = None
+
+
+class AtariGame:
+    """An ALE game through carrt's own `carrt.games.atari.AtariGame` (ALE's interface, as a
+    planner plays it): a step is one of ALE's 18 actions for 4 frames, an undo restores the
+    state before the last step (the game contract's restore), and the dataset is carrt.demos'
+    Atari demonstration, replayed through gymnasium's `env.step` before it counts as saved.
+
+    The keys are a joystick: each arrow is a direction and Space is fire, and the action of a
+    key press is what the keys held at that moment make (ALE names it: UP, UPRIGHT, RIGHTFIRE,
+    UPRIGHTFIRE, ...); opposite arrows cancel, as a joystick cannot push both ways. N waits a
+    step (NOOP). A held key repeats its action. A lost life goes on, as it does for the player;
+    the episode ends at game over (or ALE's frame limit), as gymnasium's env ends it."""
+
+    kind = "atari"
+    frames_shown = (
+        ("map", "the screen (210x160, shown with wide pixels)", 480, 315),
+        ("view", "first person: the 56x56 window around the player the cloned policy reads"),
+    )
+    BINDINGS = (
+        Binding(("ArrowUp",), -1, "↑", "up (a ladder, a rope)", chord=True),
+        Binding(("ArrowDown",), -1, "↓", "down", chord=True),
+        Binding(("ArrowLeft",), -1, "←", "left", chord=True),
+        Binding(("ArrowRight",), -1, "→", "right", chord=True),
+        Binding((_FIRE,), -1, "Space", "fire (Montezuma's Revenge: jump)", chord=True),
+        Binding(("n", "N"), 0, "N", "no-op: let one step pass (NOOP)"),
+    )
+    notes = (
+        ("↑ + →", "hold one arrow, press another: a diagonal (UPRIGHT, DOWNLEFT, ...)"),
+        ("→ + Space", "hold arrows, press Space (or the reverse): RIGHTFIRE, UPRIGHTFIRE, ..."),
+        ("held key", "repeats its action, one step (4 frames) a repeat"),
+    )
+
+    def __init__(self, setup: dict[str, Any]):
+        from carrt.demos.atari import check_recordable, make_game
+        from carrt.games.cells import CellSpec
+
+        self.setup = dict(setup)
+        self.env_id = str(setup["env_id"])
+        self.instance = int(setup["instance"])
+        self.env_kwargs = dict(setup["env_kwargs"])
+        sticky = float(self.env_kwargs.get("repeat_action_probability", 0.0))
+        if sticky:
+            raise ValueError(
+                f"env.repeat_action_probability={sticky} is not valid for a recording: undo "
+                "restores the state before a step, and the ALE state does not hold the last "
+                "action that sticky actions repeat; choose 0.0"
             )
-        overrides = demo_overrides(path, self.env_id, self.instance)
-        run = " ".join(["python -m carrt.run planner=ca_rrt", *self.setup.get("run_overrides", [])])
-        commands = {
-            "train": f"python -m carrt.train {overrides}",
-            "run": f"{run} {overrides}",
+        check_recordable(self.env_id)
+        cell = CellSpec.from_config(dict(setup["cell"]))
+        self.game = make_game(self.env_id, self.instance, self.env_kwargs, cell)
+        self.spec = self.game.spec
+        self.names = self.game.action_names
+        self.noop = self.names.index("NOOP")
+        self.play([])
+
+    def title(self) -> str:
+        return f"{self.env_id}, seed {self.instance}"
+
+    def bindings(self) -> Sequence[Binding]:
+        return self.BINDINGS
+
+    def action_name(self, key: str) -> str | None:
+        """ALE's name of the action the held keys `key` make (`CHORD`-joined), or None."""
+        if key in ("n", "N"):
+            return "NOOP"
+        held = set(key.split(CHORD))
+        if not held or not held <= {*_DIRECTIONS, _FIRE}:
+            return None
+        push = {name for k, name in _DIRECTIONS.items() if k in held}
+
+        def axis(*ways: str) -> str:  # one way along an axis, or none when both are pushed
+            pushed = [w for w in ways if w in push]
+            return pushed[0] if len(pushed) == 1 else ""
+
+        name = axis("UP", "DOWN") + axis("RIGHT", "LEFT") + ("FIRE" if _FIRE in held else "")
+        return name or "NOOP"
+
+    def action_of(self, key: str) -> int | None:
+        name = self.action_name(key)
+        return self.names.index(name) if name in self.names else None
+
+    def _room(self, ram: np.ndarray) -> Any:
+        spec = self.spec
+        if spec.room is None:
+            return None
+        if spec.level is not None:
+            return (int(ram[spec.level]), int(ram[spec.room]))
+        return int(ram[spec.room])
+
+    def play(self, actions: Sequence[int]) -> None:
+        from collections import Counter
+
+        start = self.game.reset()
+        self.history = [_Step(start, self._room(self.game.ale.getRAM()), None, "")]
+        self._screen = 0  # the state whose screen the emulator holds (None: none of them)
+        self.cells: Counter = Counter([self.game.cell(start)])
+        self.rooms: Counter = Counter([self.history[0].room])
+        for action in actions:
+            self.step(action)
+
+    def step(self, action: int) -> None:
+        from carrt.demos.atari import ended
+
+        if self.history[-1].ended is not None:
+            raise ValueError(f"the episode has ended ({self.history[-1].ended})")
+        self.game.restore(self.history[-1].state)  # a no-op unless an undo rendered again
+        self.game.step(int(action))
+        state = self.game.snapshot()
+        terminated, truncated = ended(self.game.ale)
+        why = "game over" if terminated else "ALE's frame limit" if truncated else None
+        room = self._room(self.game.ale.getRAM())
+        self.history.append(_Step(state, room, why, self.names[int(action)]))
+        self._screen = len(self.history) - 1
+        self.cells[self.game.cell(state)] += 1
+        self.rooms[room] += 1
+
+    def undo(self, actions: Sequence[int]) -> None:
+        if len(self.history) - 2 != len(actions):
+            self.play(actions)  # not this game's last step: play the steps left again
+            return
+        gone = self.history.pop()
+        for counter, key in ((self.cells, self.game.cell(gone.state)), (self.rooms, gone.room)):
+            counter[key] -= 1
+            if not counter[key]:
+                del counter[key]
+        self.game.restore(self.history[-1].state)
+        self._screen = None
+
+    def ended(self) -> str | None:
+        return self.history[-1].ended
+
+    def _shown(self, k: int) -> dict[str, bytes]:
+        """What the page shows of state k: its screen and view, drawn when it was reached or
+        drawn again now by stepping to it from the state before (the screen is not part of a
+        restored state)."""
+        entry = self.history[k]
+        if entry.shown is None:
+            if self._screen != k:
+                if k == 0:
+                    self.game.reset()
+                else:
+                    self.game.restore(self.history[k - 1].state)
+                    self.game.step(self.names.index(entry.action))
+            entry.shown = {
+                "map": png(self.game.frame()),
+                "view": png(self.game.first_person_view()),
+            }
+            if self._screen != k:
+                self.game.restore(self.history[-1].state)
+        return entry.shown
+
+    def frames(self) -> dict[str, bytes]:
+        return self._shown(len(self.history) - 1)
+
+    def status(self) -> dict[str, Any]:
+        state, spec = self.history[-1].state, self.spec
+        ram = self.game.ale.getRAM()
+        steps = len(self.history) - 1
+        details = [["frames", str(steps * self.game.frameskip)]]
+        if spec.room is not None:
+            details.append(["rooms found", str(len(self.rooms))])
+        details += [
+            ["score", f"{state[4]:g}"],
+            ["lives", str(state[5])],
+        ]
+        if spec.has_position:
+            where = [f"x {int(ram[spec.x])}" if spec.x is not None else "", f"y {int(ram[spec.y])}"]
+            if spec.room is not None:
+                room = self.history[-1].room
+                level = f"level {room[0]}, room {room[1]}" if isinstance(room, tuple) else ""
+                where.insert(0, level or f"room {room}")
+            details.append(["position", ", ".join(w for w in where if w)])
+        details.append(["last action", self.history[-1].action or "none yet"])
+        return {
+            "found": len(self.cells),
+            "total": None,  # an Atari game cannot say which cells are reachable
+            "unit": f"cells ({self.game.cell_spec.name})",
+            "details": details,
         }
-        return Saved(path, commands, f"{note}; it replays exactly ({len(actions)} steps)")
+
+    def demonstration(self, actions: Sequence[int], name: str = ""):
+        from carrt.demos import Demonstration
+
+        return Demonstration(
+            env_id=self.env_id,
+            instance=self.instance,
+            actions=tuple(int(a) for a in actions),
+            source="human",
+            env_kwargs=dict(self.env_kwargs),
+            name=name,
+        )
+
+    def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved:
+        """The Minari dataset `<demos_dir>/<label>-<digest>` (carrt.demos.atari), named by its
+        content as minigrid's are, then loaded back, which replays it through gymnasium's
+        `env.step` and compares its RAM, screens, views, positions, lives, rewards and end."""
+        saved = save_named(self, actions, label, demos_dir, "gymnasium's env.step")
+        # what the commands do with it today (carrt.bc.dataset refuses it, in one line)
+        caveat = (
+            ". carrt's behaviour cloning learns from minigrid demonstrations only so far: the "
+            "train and run commands below refuse this one, in one line, until it takes Atari's"
+        )
+        return Saved(saved.path, saved.commands, saved.note + caveat)
 
 
-GAMES: dict[str, type] = {"minigrid": MinigridGame}
+def save_named(game: Any, actions: Sequence[int], label: str, demos_dir: Path, by: str) -> Saved:
+    """`game`'s demonstration of `actions` as the dataset `<demos_dir>/<label>-<digest>`,
+    named by its content as a cloned policy's checkpoint is (the same digest of env, instance,
+    kwargs and actions), then loaded back, which replays it (`by`) and compares every stored
+    observation. The same recording saved twice is the same dataset, kept; nothing is ever
+    overwritten."""
+    from carrt.bc.checkpoint import demo_digest
+    from carrt.demos import load_demo, save_demo
+
+    if not actions:
+        raise ValueError("no step was taken: a demonstration needs at least one action")
+    demo = game.demonstration(actions)
+    path = Path(demos_dir) / f"{label}-{demo_digest(demo)[:12]}"
+    if path.exists():
+        note = f"{path} already held this recording: kept, not written again"
+    else:
+        # absolute: Minari joins a relative MINARI_DATASETS_PATH onto itself
+        save_demo(game.demonstration(actions, name=path.name), path.resolve())
+        note = f"wrote {path}"
+    loaded = load_demo(str(path), env_id=game.env_id, instance=game.instance, verify=True)
+    if loaded.actions != demo.actions:  # a foreign dir under our name: never overwritten
+        raise FileExistsError(
+            f"{path} holds another demonstration ({len(loaded.actions)} actions, not this "
+            f"recording's {len(demo.actions)}): move it away and finish again"
+        )
+    overrides = demo_overrides(path, game.env_id, game.instance)
+    run = " ".join(["python -m carrt.run planner=ca_rrt", *game.setup.get("run_overrides", [])])
+    commands = {
+        "train": f"python -m carrt.train {overrides}",
+        "run": f"{run} {overrides}",
+    }
+    return Saved(path, commands, f"{note}; it replays exactly through {by} ({len(actions)} steps)")
+
+
+GAMES: dict[str, type] = {"minigrid": MinigridGame, "atari": AtariGame}
 
 
 def make_game(kind: str, setup: dict[str, Any]) -> Game:

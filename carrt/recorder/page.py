@@ -2,7 +2,9 @@
 beside the package's code, nothing fetched from elsewhere).
 
 The script knows no game: the legend, the key map and the frames to show come from the start
-message's answer. It sends one message at a time, each with the number of steps it has shown,
+message's answer. A chord binding's keys combine: a key press sends every chord key then held,
+in the legend's order, joined by "+" (Atari's joystick and fire), and the server reads the
+action off them. It sends one message at a time, each with the number of steps it has shown,
 and queues the keys pressed meanwhile. `window.carrtLatencies` holds, per key press, the
 milliseconds from the key's event to the new frames decoded and painted, and
 `window.carrtServerMs` the server's share of each (its Server-Timing header); the browser test
@@ -23,7 +25,7 @@ PAGE = r"""<!doctype html>
   figure { margin: 0; background: #fff; padding: 8px; border: 1px solid #ddd; border-radius: 6px; }
   /* as wide as its frame, no wider */
   figcaption { font-size: 12px; color: #555; margin-top: 6px; width: 0; min-width: 100%; }
-  img, canvas { image-rendering: pixelated; display: block; }
+  img, canvas { image-rendering: pixelated; display: block; object-fit: contain; }
   #frame-map { max-height: calc(100vh - 110px); max-width: 42vw; }
   #frame-view, #frame-screen { width: 280px; height: 280px; }
   .side { display: flex; flex-direction: column; gap: 12px; min-width: 300px; max-width: 420px; }
@@ -54,7 +56,7 @@ PAGE = r"""<!doctype html>
   <div class="side">
     <div class="panel">
       <div><span class="big" id="steps">0</span> steps</div>
-      <div><span class="big" id="found">0</span> / <span id="total">?</span>
+      <div><span class="big" id="found">0</span><span id="of"> / <span id="total">?</span></span>
         <span id="unit">positions</span> found</div>
       <table id="details"></table>
       <div id="ended"></div>
@@ -85,6 +87,8 @@ const $ = (id) => document.getElementById(id);
 let session = null, steps = 0, finished = false, busy = false;
 const queue = [];
 const keymap = new Map();
+const chordKeys = [];  // the chord keys in the legend's order
+const held = new Set();  // the chord keys held now
 const tiles = new Map();  // tile index -> its decoded image
 const drawn = new Map();  // frame id -> the tile indices its canvas shows
 window.carrtLatencies = [];
@@ -115,21 +119,29 @@ function setup(state) {
   text("journal", state.journal);
   const frames = $("frames");
   frames.innerHTML = "";
-  for (const [id, caption] of state.frames_shown) {
+  for (const [id, caption, width, height] of state.frames_shown) {
     const figure = document.createElement("figure");
     // a tiled frame is a canvas redrawn cell by cell, an image frame an img
     const img = document.createElement("png" in state.frames[id] ? "img" : "canvas");
     img.id = "frame-" + id; img.title = caption;
+    if (width) { img.style.width = width + "px"; img.style.height = height + "px"; }
     const cap = document.createElement("figcaption");
     cap.textContent = caption;
     figure.append(img, cap);
     frames.append(figure);
   }
   keymap.clear();
+  chordKeys.length = 0;
   let rows = "";
   for (const b of state.bindings) {
-    for (const k of b.keys) keymap.set(k, b);
+    for (const k of b.keys) {
+      keymap.set(k, b);
+      if (b.chord) chordKeys.push(k);
+    }
     rows += `<tr><td>${kbd([b.label])}</td><td>${b.what}</td></tr>`;
+  }
+  for (const [keys, what] of state.notes || []) {
+    rows += `<tr><td>${kbd([keys])}</td><td>${what}</td></tr>`;
   }
   rows += `<tr><td>${kbd(["Backspace", "Ctrl+Z"])}</td><td>undo the last step</td></tr>`;
   $("legend").innerHTML = rows;
@@ -176,7 +188,8 @@ async function show(state) {
   steps = state.steps;
   text("steps", steps);
   text("found", state.status.found);
-  text("total", state.status.total);
+  text("total", state.status.total ?? "");
+  $("of").style.display = state.status.total === null ? "none" : "";
   text("unit", state.status.unit);
   $("details").innerHTML = state.status.details
     .map(([k, v]) => `<tr><td class="muted">${k}</td><td>${v}</td></tr>`).join("");
@@ -238,9 +251,17 @@ document.addEventListener("keydown", (e) => {
   const binding = keymap.get(e.key);
   if (!binding) return;
   e.preventDefault();
+  let key = e.key;
+  if (binding.chord) {  // the action is what the chord keys held together make
+    held.add(e.key);
+    key = chordKeys.filter((k) => held.has(k)).join("+");
+  }
   if (e.repeat && queue.length) return;  // a held key does not pile up steps
-  send("key", {key: e.key, t0: e.timeStamp});
+  send("key", {key: key, t0: e.timeStamp});
 });
+document.addEventListener("keyup", (e) => { held.delete(e.key); });
+// keys released while the page had no focus send it no keyup
+window.addEventListener("blur", () => held.clear());
 
 // a clicked button gives its focus back, so that Space and Enter stay the game's keys
 $("undo").addEventListener("click", (e) => { e.currentTarget.blur(); send("undo", {}); });

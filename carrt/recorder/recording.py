@@ -21,7 +21,7 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-from carrt.recorder.games import Game, Saved, Tiled, png
+from carrt.recorder.games import CHORD, Game, Saved, Tiled, png
 from carrt.recorder.journal import Journal
 
 MAX_BODY = 4096
@@ -149,7 +149,13 @@ class Recording:
         action = self.game.action_of(message["key"])
         if action is None:
             keys = [k for b in self.game.bindings() for k in b.keys]
-            raise BadMessage(f"key {message['key']!r} plays no action: the keys are {keys}")
+            chords = [k for b in self.game.bindings() if b.chord for k in b.keys]
+            held = (
+                f", and the chord keys {chords} held together, joined by {CHORD!r}"
+                if chords
+                else ""
+            )
+            raise BadMessage(f"key {message['key']!r} plays no action: the keys are {keys}{held}")
         ended = self.game.ended()
         if ended is not None:
             raise Conflict(f"the episode has ended ({ended}): undo the last step, or finish")
@@ -161,7 +167,7 @@ class Recording:
         if not self.steps:
             raise Conflict("there is no step to undo")
         self.journal.undo()
-        self.game.play(self.journal.actions)
+        self.game.undo(self.journal.actions)
         return self.state(page=True)
 
     def finish(self, message: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -215,8 +221,9 @@ class Recording:
                 journal=str(self.journal.path),
                 frames_shown=[list(f) for f in self.game.frames_shown],
                 bindings=[
-                    {"keys": list(b.keys), "label": b.label, "what": b.what}
+                    {"keys": list(b.keys), "label": b.label, "what": b.what, "chord": b.chord}
                     for b in self.game.bindings()
                 ],
+                notes=[list(n) for n in getattr(self.game, "notes", ())],
             )
         return state
