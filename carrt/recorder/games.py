@@ -75,9 +75,10 @@ class Game(Protocol):
     def ended(self) -> str | None:
         """Why no further step can be taken (the episode terminated), or None."""
 
-    def frames(self) -> dict[str, bytes | Tiled]:
-        """Each shown frame: PNG bytes, or a `Tiled` frame of the game's `tiles` (a list of
-        RGB arrays, only ever appended to; a game without tiles has none)."""
+    def frames(self) -> dict[str, bytes | np.ndarray | Tiled]:
+        """Each shown frame: PNG bytes, an RGB array (sent as raw pixels), or a `Tiled` frame
+        of the game's `tiles` (a list of RGB arrays, only ever appended to; a game without
+        tiles has none)."""
 
     def status(self) -> dict[str, Any]:
         """`found` and `total` (what the tester has reached against what can be; None where
@@ -320,15 +321,13 @@ _FIRE = " "
 
 @dataclass
 class _Step:
-    """One state of the recording: the game's snapshot, what the page shows of it (PNGs, None
-    until asked for: ALE's restore does not restore the screen, so a frame is kept with its
-    state), the room it is in, why the episode ended there (or None) and the action's name."""
+    """One state of the recording: the game's snapshot, the room it is in, why the episode
+    ended there (or None) and the name of the action that reached it."""
 
     state: Any
     room: Any
     ended: str | None
     action: str
-    shown: dict[str, bytes] | None = None
 
 
 class AtariGame:
@@ -461,28 +460,21 @@ class AtariGame:
     def ended(self) -> str | None:
         return self.history[-1].ended
 
-    def _shown(self, k: int) -> dict[str, bytes]:
-        """What the page shows of state k: its screen and view, drawn when it was reached or
-        drawn again now by stepping to it from the state before (the screen is not part of a
-        restored state)."""
-        entry = self.history[k]
-        if entry.shown is None:
-            if self._screen != k:
-                if k == 0:
-                    self.game.reset()
-                else:
-                    self.game.restore(self.history[k - 1].state)
-                    self.game.step(self.names.index(entry.action))
-            entry.shown = {
-                "map": png(self.game.frame()),
-                "view": png(self.game.first_person_view()),
-            }
-            if self._screen != k:
-                self.game.restore(self.history[-1].state)
-        return entry.shown
-
-    def frames(self) -> dict[str, bytes]:
-        return self._shown(len(self.history) - 1)
+    def frames(self) -> dict[str, np.ndarray]:
+        """The screen and the view of the current state, as RGB arrays (the page takes them as
+        raw pixels: no image to encode here or to decode there). ALE's restore does not
+        restore the screen, so after an undo or a resume the screen is drawn again, by the
+        step to the state from the one before."""
+        k = len(self.history) - 1
+        if self._screen != k:
+            if k == 0:
+                self.game.reset()
+            else:
+                self.game.restore(self.history[k - 1].state)
+                self.game.step(self.names.index(self.history[k].action))
+            self.game.restore(self.history[k].state)
+            self._screen = k
+        return {"map": self.game.frame(), "view": self.game.first_person_view()}
 
     def status(self) -> dict[str, Any]:
         state, spec = self.history[-1].state, self.spec

@@ -154,6 +154,23 @@ async function decoded(src) {
   return img;
 }
 
+function paintPixels(id, frame) {
+  // raw RGB, three bytes a pixel in base64: no image to decode
+  const canvas = $("frame-" + id);
+  const w = frame.width, h = frame.height;
+  if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
+  const raw = atob(frame.rgb);
+  const image = new ImageData(w, h);
+  const data = image.data;
+  for (let i = 0, j = 0; j < raw.length; i += 4, j += 3) {
+    data[i] = raw.charCodeAt(j);
+    data[i + 1] = raw.charCodeAt(j + 1);
+    data[i + 2] = raw.charCodeAt(j + 2);
+    data[i + 3] = 255;
+  }
+  canvas.getContext("2d").putImageData(image, 0, 0);
+}
+
 function paint(id, frame) {
   const canvas = $("frame-" + id);
   const s = frame.size, w = frame.width;
@@ -181,6 +198,8 @@ async function show(state) {
       const img = $("frame-" + id);
       img.src = frame.png;
       loads.push(img.decode().catch(() => {}));
+    } else if ("rgb" in frame) {
+      paintPixels(id, frame);
     } else {
       paint(id, frame);
     }

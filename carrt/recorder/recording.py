@@ -21,6 +21,8 @@ import secrets
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from carrt.recorder.games import CHORD, Game, Saved, Tiled, png
 from carrt.recorder.journal import Journal
 
@@ -190,6 +192,14 @@ class Recording:
                     "height": frame.height,
                     "size": frame.size,
                     "cells": frame.cells,
+                }
+            elif isinstance(frame, np.ndarray):  # raw RGB pixels, drawn into a canvas
+                height, width = frame.shape[:2]
+                pixels = np.ascontiguousarray(frame, dtype=np.uint8).tobytes()
+                frames[name] = {
+                    "rgb": base64.b64encode(pixels).decode(),
+                    "width": width,
+                    "height": height,
                 }
             else:
                 frames[name] = {"png": data_url(frame)}
