@@ -461,8 +461,8 @@ def record_as_the_readme_does(cwd: Path) -> str:
     """Every record command of the README, as written, in `cwd`: each `--web` form (flags
     before, between and after the overrides) serves, takes a key and leaves a journal when
     stopped; `--resume` continues the first; `--finish` makes its dataset. Returns what
-    `--finish` printed."""
-    web = readme_commands("python -m carrt.record")
+    `--finish` printed. (The Atari forms: tests/test_record_web_atari.py.)"""
+    web = [c for c in readme_commands("python -m carrt.record") if "env=atari" not in c]
     first = None
     for command in web:
         words = shlex.split(command)[3:]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import base64
 import itertools
+import shlex
 import signal
 import statistics
 import subprocess
@@ -17,7 +18,20 @@ import ale_py
 import gymnasium as gym
 import numpy as np
 import pytest
-from test_record_web import TOKEN, Server, browser, decode, env_vars, open_page, post, start
+from test_record_web import (
+    ROOT,
+    TOKEN,
+    Server,
+    browser,
+    decode,
+    env_vars,
+    open_page,
+    post,
+    readme_commands,
+    readme_section,
+    save_screenshot,
+    start,
+)
 
 with warnings.catch_warnings():  # starlette's note on httpx, which its client still runs on
     warnings.simplefilter("ignore")
@@ -168,6 +182,23 @@ def test_the_keyboard_recorder_sends_atari_to_the_browser(tmp_path):
     assert proc.returncode == 2 and "python -m carrt.record --web env=atari" in proc.stderr
 
 
+def test_the_readmes_atari_commands_run_as_written(montezuma, tmp_path):
+    """The README's Atari record commands serve, take a chord and leave it in the journal; its
+    keys table names every key the page binds."""
+    commands = [c for c in readme_commands("python -m carrt.record") if "env=atari" in c]
+    assert commands
+    for command in commands:
+        server = Server(shlex.split(command)[3:], tmp_path)
+        session = server.post("start", {"session": None}).json()["session"]
+        chord = {"session": session, "key": "ArrowRight+ ", "step": 0}
+        assert server.post("key", chord).is_success
+        server.kill(signal.SIGINT)
+        assert "--resume" in server.rest()
+        assert Journal.open(server.journal).actions == [montezuma.names.index("RIGHTFIRE")]
+    section = readme_section()
+    assert all(f"`{b.label}`" in section for b in AtariGame.BINDINGS)
+
+
 # -- the dataset --------------------------------------------------------------------------------
 
 
@@ -186,6 +217,16 @@ def test_a_dataset_that_does_not_replay_through_gymnasium_is_refused(montezuma, 
         f[ram][9, 42] ^= 1  # the player's x, after step 9
     with pytest.raises(DemoMismatchError, match=r"after step 9: its RAM differs at bytes \[42\]"):
         load_demo(str(path))
+
+
+def test_behaviour_cloning_refuses_an_atari_demonstration_in_one_line(montezuma):
+    """What the page's train and run commands meet today: a line naming the game and why."""
+    from carrt.bc.dataset import replay_views
+
+    demo = montezuma.demonstration([0, 3], name="mine")
+    with pytest.raises(ValueError, match="minigrid demonstrations only") as e:
+        replay_views(demo)
+    assert MONTEZUMA in str(e.value) and "\n" not in str(e.value)
 
 
 def _datasets(f) -> list[str]:
@@ -208,19 +249,22 @@ def hold(page, key: str, steps: int) -> None:
 
 
 # what a tester does in Montezuma's first room, as (playwright's keys held, the key pressed, the
-# ALE actions the presses play): a walk right, a jump right made of a chord, a diagonal, a wait
+# ALE actions the presses play): a jump right across the gap made of a chord and one back, the
+# waits while each lands, a diagonal onto the ladder and down it; the last two are undone
+WAIT = [([], "n", ["NOOP"])] * 6
 PLAY = [
     ([], "ArrowRight", ["RIGHT"]),
-    ([], "ArrowRight", ["RIGHT"]),
     (["ArrowRight"], "Space", ["RIGHT", "RIGHTFIRE"]),  # right held, then Space: a jump right
-    ([], "n", ["NOOP"]),
-    ([], "n", ["NOOP"]),
-    (["ArrowLeft"], "ArrowDown", ["LEFT", "DOWNLEFT"]),
+    *WAIT,
+    (["ArrowLeft"], "Space", ["LEFT", "LEFTFIRE"]),
+    *WAIT,
+    (["ArrowDown"], "ArrowLeft", ["DOWN", "DOWNLEFT"]),
+    *[([], "ArrowDown", ["DOWN"])] * 6,
     (["ArrowUp", "ArrowLeft"], "Space", ["UP", "UPLEFT", "UPLEFTFIRE"]),
     ([], "Space", ["FIRE"]),
     ([], "ArrowLeft", ["LEFT"]),
 ]
-AFTER_RESUME = [([], "ArrowLeft", ["LEFT"]), (["ArrowRight"], "Space", ["RIGHT", "RIGHTFIRE"])]
+AFTER_RESUME = [(["ArrowDown"], "ArrowRight", ["DOWN", "DOWNRIGHT"])]
 
 
 def play(page, moves, names, expected: list[int]) -> None:
@@ -246,7 +290,8 @@ def test_an_atari_demonstration_played_in_chromium(browser, montezuma, tmp_path,
     expected: list[int] = []
     play(page, PLAY, names, expected)
     assert [names[a] for a in expected] == [n for _, _, p in PLAY for n in p]
-    assert "UPLEFTFIRE" not in page.inner_text("#details")  # the last step was LEFT
+    assert "lives\n6" in page.inner_text("#details").replace("\t", "\n")  # none lost
+    save_screenshot(page, ROOT / "docs" / "recorder_atari.png")
     # undo: the button, then the key
     page.click("#undo")
     page.wait_for_function(f"window.carrtSteps === {len(expected) - 1}")
@@ -266,8 +311,8 @@ def test_an_atari_demonstration_played_in_chromium(browser, montezuma, tmp_path,
     # latency: key press to the new frames decoded and painted, 100 presses one at a time
     before = page.evaluate("window.carrtLatencies.length")
     for i in range(100):
-        key = "n" if i % 2 == 0 else "ArrowLeft"
-        expected.append(names.index("NOOP" if key == "n" else "LEFT"))
+        key = "ArrowUp" if i % 2 == 0 else "ArrowDown"  # up and down the ladder
+        expected.append(names.index(key.removeprefix("Arrow").upper()))
         press(page, key, len(expected))
     latencies = page.evaluate("window.carrtLatencies")[before:]
     served = page.evaluate("window.carrtServerMs")[before:]

@@ -25,7 +25,7 @@ PAGE = r"""<!doctype html>
   figure { margin: 0; background: #fff; padding: 8px; border: 1px solid #ddd; border-radius: 6px; }
   /* as wide as its frame, no wider */
   figcaption { font-size: 12px; color: #555; margin-top: 6px; width: 0; min-width: 100%; }
-  img, canvas { image-rendering: pixelated; display: block; object-fit: contain; }
+  img, canvas { image-rendering: pixelated; display: block; }
   #frame-map { max-height: calc(100vh - 110px); max-width: 42vw; }
   #frame-view, #frame-screen { width: 280px; height: 280px; }
   .side { display: flex; flex-direction: column; gap: 12px; min-width: 300px; max-width: 420px; }
