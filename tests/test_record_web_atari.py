@@ -13,6 +13,7 @@ import statistics
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import ale_py
 import gymnasium as gym
@@ -37,6 +38,7 @@ with warnings.catch_warnings():  # starlette's note on httpx, which its client s
     warnings.simplefilter("ignore")
     from starlette.testclient import TestClient
 
+from carrt import record
 from carrt.demos import DEMO_INSTANCE, DemoMismatchError, load_demo, save_demo
 from carrt.demos.atari import ENV_KWARGS, frame_digest
 from carrt.games.atari import GAMES, view_window
@@ -147,6 +149,21 @@ def test_undo_restores_the_state_before_the_step_and_its_frames(served, tmp_path
     finished = post(client, "finish", {"session": session, "step": 5}).json()["finished"]
     assert "replays exactly through gymnasium's env.step (5 steps)" in finished["note"]
     assert "env.game" not in finished["commands"]["run"]  # the default game: env=atari alone
+
+
+def test_finish_makes_the_dataset_of_a_journal_without_a_browser(tmp_path, capsys):
+    game, header = new_recording(["env=atari", "demo.name=mine"])
+    header["demos_dir"] = str(tmp_path)
+    journal = Journal.create(tmp_path / "journals" / "mine.jsonl", header)
+    actions = [game.names.index(n) for n in ("RIGHT", "RIGHTFIRE", "NOOP", "NOOP")]
+    for action in actions:
+        journal.step(action)
+    journal.undo()
+    assert record.main(["--finish", str(journal.path)]) == 0
+    path = Path(capsys.readouterr().out.split("The dataset: ", 1)[1].split()[0])
+    assert path.parent == tmp_path and path.name.startswith("mine-")
+    assert list(load_demo(str(path), env_id=MONTEZUMA).actions) == actions[:-1]
+    assert Journal.open(journal.path).finished == str(path)
 
 
 @pytest.mark.parametrize(

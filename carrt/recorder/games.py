@@ -332,7 +332,7 @@ class _Step:
 
 class AtariGame:
     """An ALE game through carrt's own `carrt.games.atari.AtariGame` (ALE's interface, as a
-    planner plays it): a step is one of ALE's 18 actions for 4 frames, an undo restores the
+    planner plays it): a step is one of ALE's actions for 4 frames, an undo restores the
     state before the last step (the game contract's restore), and the dataset is carrt.demos'
     Atari demonstration, replayed through gymnasium's `env.step` before it counts as saved.
 
@@ -381,7 +381,6 @@ class AtariGame:
         self.game = make_game(self.env_id, self.instance, self.env_kwargs, cell)
         self.spec = self.game.spec
         self.names = self.game.action_names
-        self.noop = self.names.index("NOOP")
         self.play([])
 
     def title(self) -> str:
