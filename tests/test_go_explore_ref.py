@@ -337,8 +337,9 @@ def test_the_report_puts_the_presets_beside_carrts_variant_and_calls_nothing_els
     assert all(reference_backed(line) for line in said), said
 
 
-def test_no_readme_line_calls_a_go_explore_published_that_no_reference_script_backs():
-    lines = (ROOT / "README.md").read_text().splitlines()
+@pytest.mark.parametrize("document", ["README.md", "experiments/REPORT.md"])
+def test_no_line_calls_a_go_explore_published_that_no_reference_script_backs(document):
+    lines = (ROOT / document).read_text().splitlines()
     said = [
         line
         for line in lines
