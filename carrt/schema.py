@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING
+from omegaconf import MISSING, OmegaConf
 
 
 @dataclass
@@ -316,7 +316,25 @@ SCHEMAS = {
 }
 
 
+# `${carrt.on_game:A,B}`: A on a minigrid map, B on a game beyond minigrid (an env with a
+# `game` key: env=atari). What a planner does in a game's own units (Go-Explore's exploration:
+# the reference's 100 steps of 4 frames on Atari, carrt's 8 on minigrid, whose action moves a
+# whole cell), with the value a minigrid config resolves to unchanged, and so its hash.
+ON_GAME = "carrt.on_game"
+
+
+def on_game(minigrid: Any, game: Any, *, _root_: Any) -> Any:
+    env = _root_.get("env") if _root_ is not None else None
+    return game if env is not None and "game" in env else minigrid
+
+
 def register() -> None:
     store = ConfigStore.instance()
     for (group, name), node in SCHEMAS.items():
         store.store(group=group, name=name, node=node, provider="carrt")
+    if not OmegaConf.has_resolver(ON_GAME):
+        OmegaConf.register_new_resolver(ON_GAME, on_game)
+
+
+if not OmegaConf.has_resolver(ON_GAME):  # a process that only imports the schema resolves too
+    OmegaConf.register_new_resolver(ON_GAME, on_game)

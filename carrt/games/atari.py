@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from carrt.games.cells import CellSpec, cell_function
+from carrt.games.cells import CellSpec, cell_function, cell_parts
 from carrt.games.contract import ATARI, NoView
 from carrt.planners.base import CellDiscoveries, Problem
 
@@ -230,6 +230,8 @@ class AtariGame:
             raise ValueError(f"env.frameskip={frameskip!r} is not valid: it must be 1 or more")
         self.cell_spec = cell
         self._cell = cell_function(cell, self.spec)
+        # the cell's fields for Go-Explore's selector (None for a frame cell)
+        self.cell_parts = cell_parts(cell, self.spec)
         self.frameskip = int(frameskip)
         self.repeat_action_probability = float(repeat_action_probability)
         self.life_loss_ends = life_loss == "ends"
@@ -254,6 +256,7 @@ class AtariGame:
         self._death, self._has_room = spec.death, spec.has_rooms
         self._state: Snapshot | None = None
         self._pending: tuple | None = None
+        self._pending_cell: Any = None  # the cell of the state stepped to, once asked
         self.reset()
 
     # -- what the RAM says -----------------------------------------------------------------------
@@ -318,6 +321,7 @@ class AtariGame:
         # and the best score of any state reached: the record's rooms and best score
         self.rooms: dict[Any, int] = {self._room_of(ram): self.steps} if self.has_rooms else {}
         self.best_score = 0.0
+        self._pending_cell = None
         self._state = self._make(ram, 0.0, self.ale.lives(), False, None, -1)
         return self._state
 
@@ -325,7 +329,7 @@ class AtariGame:
         self, ram: bytes, score: float, lives: int, dying: bool, parent: Any, action: int
     ) -> Snapshot:
         x, y = self._position(ram)
-        cell = self._cell(ram, self.ale)
+        cell = self._pending_cell if self._pending_cell is not None else self._cell(ram, self.ale)
         key = self._key(ram, lives) if self._key is not None else cell
         state = (x, y, key, cell, score, lives, dying, self.ale.cloneState(), parent, action)
         return Snapshot(state)
@@ -340,6 +344,7 @@ class AtariGame:
             self.ale.restoreState(state[ALE_STATE])
             self._state = state
             self._pending = None
+            self._pending_cell = None
 
     def step(self, action: int) -> bool:
         """One action for `frameskip` frames; True when the game is over, or a life was lost
@@ -366,6 +371,7 @@ class AtariGame:
                 self.rooms[room] = self.steps
         # the parent only where it is a snapshot: a path is read back through snapshots
         self._pending = (ram, score, lives, dying, self._state, action)
+        self._pending_cell = None
         self._state = None
         return ale.game_over() or (lost and self.life_loss_ends)
 
@@ -375,6 +381,19 @@ class AtariGame:
 
     def cell(self, state: Snapshot) -> Any:
         return state[CELL]
+
+    def current_cell(self) -> Any:
+        """The cell of the state the game stands at: `cell(snapshot())` without the snapshot's
+        clone (Go-Explore asks it at every step, and clones only the states it keeps)."""
+        if self._state is not None:
+            return self._state[CELL]
+        if self._pending_cell is None:
+            self._pending_cell = self._cell(self._pending[0], self.ale)
+        return self._pending_cell
+
+    def current_score(self) -> float:
+        """The reward accumulated along the path to the state the game stands at."""
+        return self._state[SCORE] if self._state is not None else self._pending[1]
 
     def ground_truth(self) -> None:
         return None  # an Atari game cannot say which cells are reachable
@@ -420,6 +439,19 @@ class FirstStates(CellDiscoveries):
         return super().record(cell, iteration)
 
 
+class TracedCells(CellDiscoveries):
+    """Cell discoveries that keep each new cell's node in the planner's trace."""
+
+    def __init__(self, first_nodes: dict[Any, int]) -> None:
+        super().__init__()
+        self.first_nodes = first_nodes
+
+    def record(self, cell: Any, iteration: int, node: int = 0) -> bool:
+        if cell not in self.seen:
+            self.first_nodes[cell] = node
+        return super().record(cell, iteration)
+
+
 class AtariProblem(Problem):
     """A problem on an Atari game: no ground truth; its discoveries are cells, and the first
     state of each (`first`), whose path the replay plays: `cell(state)` notes the state it was
@@ -439,14 +471,25 @@ class AtariProblem(Problem):
             return state[CELL]
 
         self.cell = cell
+        self.first_nodes: dict[Any, int] = {}
+        self._trace_path: Callable[[int], list[int]] | None = None
 
     def discoveries(self) -> CellDiscoveries:
-        self.first = {}
+        self.first, self.first_nodes = {}, {}
         return FirstStates(self.first, self._given)
 
     def path_of(self, cell: Any) -> list[int]:
         """The actions from the start to the first state of a found cell."""
+        if cell in self.first_nodes:
+            return self._trace_path(self.first_nodes[cell])
         return path(self.first[cell])
+
+    def traced_discoveries(self, trace_path: Callable[[int], list[int]]) -> TracedCells:
+        """Cell discoveries of a planner that keeps its own trace of how states were reached
+        (Go-Explore, which snapshots only the states it keeps): each new cell's node in that
+        trace (`record(cell, iteration, node)`), whose path `trace_path(node)` gives."""
+        self.first, self.first_nodes, self._trace_path = {}, {}, trace_path
+        return TracedCells(self.first_nodes)
 
 
 def make_problem(env: dict[str, Any], cell: dict[str, Any] | None, instance: int) -> Any:

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -117,3 +118,83 @@ def cell_function(spec: CellSpec, game: Any) -> Callable[[bytes | np.ndarray, An
         return downscale(ale.getScreenRGB(), width, height, levels)
 
     return downscaled
+
+
+class CellParts:
+    """What Go-Explore's selector reads of a domain-knowledge cell, as the reference's reads a
+    cell's fields (`MontezumaPosLevel`: level, score, room, x, y; randselectors.py): its level,
+    the objects it holds (the reference's `convert_score`: how many keys), the place it stands
+    on (the cell without its objects: what the score term compares across), its x and y bins,
+    and its neighbour one bin away (`get_neighbor`, randselectors.py lines 168-195).
+
+    `index` gives the positions of level, room, objects, x and y in the cell tuple (None where
+    the cell has none); `layout` each room's (column, row) in the game's map of rooms (Montezuma's
+    pyramid), None where rooms have no known neighbours; `y_up`: the y byte counts upwards.
+    """
+
+    def __init__(
+        self,
+        index: tuple[int | None, int | None, int | None, int, int],
+        layout: dict[int, tuple[int, int]] | None = None,
+        y_up: bool = False,
+    ):
+        self._level, self._room, self._objects, self._x, self._y = index
+        self._layout = layout or {}
+        self._at = {xy: room for room, xy in self._layout.items()}
+        self._y_up = y_up
+        kept = [i for i in index if i is not None and i != self._objects]
+        self._place = itemgetter(*kept)
+
+    def level(self, cell: tuple) -> int:
+        return 0 if self._level is None else int(cell[self._level])
+
+    def objects(self, cell: tuple) -> int:
+        """The number of objects the cell holds (the keys' bits set)."""
+        return 0 if self._objects is None else bin(cell[self._objects]).count("1")
+
+    def place(self, cell: tuple) -> Hashable:
+        return self._place(cell)
+
+    def xy(self, cell: tuple) -> tuple[int, int]:
+        return cell[self._x], cell[self._y]
+
+    def neighbour(
+        self, cell: tuple, dx: int, dy: int, xs: tuple[int, int], ys: tuple[int, int]
+    ) -> Hashable | None:
+        """The cell one bin away along (dx, dy) with the same level and objects, or None when it
+        lies off the map (the reference counts such a neighbour as missing, for good). Past the
+        archive's range of bins (`xs`, `ys`: the least and greatest x and y bins of its cells),
+        it is the first bin of the next room of the layout, as the reference's is; a game
+        without a layout has no next room."""
+        x, y = cell[self._x] + dx, cell[self._y] + dy
+        room = None if self._room is None else cell[self._room]
+        if xs[0] <= x <= xs[1] and ys[0] <= y <= ys[1]:
+            return cell[: self._x] + (x,) + cell[self._x + 1 : self._y] + (y,) + cell[self._y + 1 :]
+        if room is None or room not in self._layout:
+            return None
+        col, row = self._layout[room]
+        if x < xs[0]:
+            x, col = xs[1], col - 1
+        elif x > xs[1]:
+            x, col = xs[0], col + 1
+        else:  # the y byte counting upwards, a bin past the top is the room above
+            up = (y > ys[1]) if self._y_up else (y < ys[0])
+            y = ys[0] if y > ys[1] else ys[1]
+            row = row - 1 if up else row + 1
+        room = self._at.get((col, row))
+        if room is None:
+            return None
+        out = list(cell)
+        out[self._room], out[self._x], out[self._y] = room, x, y
+        return tuple(out)
+
+
+def cell_parts(spec: CellSpec, game: Any) -> CellParts | None:
+    """The parts of `spec`'s cells on `game` (a `carrt.games.atari.GameSpec`), None for a cell
+    with no fields to read (the downscaled frame: the reference's selector gives a frame no
+    neighbour, level or objects term)."""
+    if spec.kind == "montezuma":  # (level, room, keys, x bin, y bin)
+        return CellParts((0, 1, 2, 3, 4), game.layout, game.y_up)
+    if spec.kind == "room":  # (room, x bin, y bin)
+        return CellParts((None, 0, None, 1, 2), game.layout, game.y_up)
+    return None

@@ -24,13 +24,25 @@ a `Problem` (carrt.planners.base) whose `sim` is a `Game`, and it asks that game
   curve);
 - **kind**: `kind`, the game family ("minigrid", "atari") a planner states its support for.
 
+Go-Explore on a game beyond minigrid asks three more (`carrt.games.atari.AtariGame` gives them):
+
+- **the current cell and score**: `current_cell()` and `current_score()`, the cell of the state
+  the game stands at and the reward accumulated along the path to it, without the cost of a
+  snapshot (an exploration asks them at every step and snapshots only the states it keeps);
+- **the cell's parts**: `cell_parts`, what the selector reads of a cell, as Go-Explore's reads
+  a domain-knowledge cell's fields (its level, the objects it holds, its place, its x and y
+  bins, its neighbours: `carrt.games.cells.CellParts`), or None for a cell with no fields (a
+  downscaled frame).
+
 Two implementations: `carrt.games.minigrid.MinigridGame` (the Simulator, unchanged, with the
 verbs it lacked) and `carrt.games.atari.AtariGame`. A new game is one file that answers these
 verbs.
 
 A planner that cannot run on a game says so in one line (`check_supports`): its `games`
-attribute lists the kinds it runs on (a planner without one runs on minigrid only), and
-`needs_ground_truth` marks one that needs the ground truth (the oracle).
+attribute lists the kinds it runs on (a planner without one runs on minigrid only; its
+`minigrid_only` says why, where it has a reason to give), `needs_ground_truth` marks one that
+needs the ground truth (the oracle), and its `check_game(game)`, where it has one, refuses a
+game it cannot take for another reason (Go-Explore: a cell of the wrong kind).
 """
 
 from __future__ import annotations
@@ -98,7 +110,11 @@ def check_supports(planner: Any, game: Any, has_ground_truth: bool) -> None:
             "ground truth carrt.reach searches)"
         )
     if kind not in games:
+        why = getattr(planner, "minigrid_only", "")
         raise ValueError(
             f"planner {name} does not run on {kind} games (env {getattr(game, 'env_id', kind)}):"
-            f" it supports {', '.join(games)}"
+            f" it supports {', '.join(games)}" + (f" ({why})" if why else "")
         )
+    check = getattr(planner, "check_game", None)
+    if check is not None:
+        check(game)

@@ -205,6 +205,16 @@ class Frontier:
     """See the module's docstring. `prior` (optional) orders pairs within a class; `seeder`
     (optional, CA-Frontier) adds states before the first iteration."""
 
+    # Its classes are minigrid's rules: which cell a forward enters before it is tried, what a
+    # turn faces, where a door or a key stands (carrt.state's codes). A game of the contract
+    # gives none of that (an ALE action's effect is known only once stepped, and its RAM names
+    # no doors), and without the classes what is left is a breadth-first search in random
+    # order, not this planner: so it refuses every other game (carrt.games.contract).
+    minigrid_only = (
+        "its classes are minigrid's rules: the cell a forward enters, what a turn faces, the "
+        "doors and keys of the state's codes, which the game contract does not give"
+    )
+
     def __init__(
         self,
         name: str = "frontier",

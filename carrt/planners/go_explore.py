@@ -79,6 +79,7 @@ CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds the
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -86,6 +87,8 @@ import numpy as np
 from minigrid.core.world_object import Door
 
 from carrt.checks import integer
+from carrt.games.contract import ATARI, MINIGRID, kind_of
+from carrt.games.weights import GameWeights
 from carrt.objects import MultiLockDoor
 from carrt.planners.base import (
     Discoveries,
@@ -97,6 +100,7 @@ from carrt.planners.base import (
 )
 from carrt.planners.frontier import RolloutNodes
 from carrt.planners.priors import FixedPrior, Prior, StateClonedPrior
+from carrt.planners.rrt import fit_prior
 from carrt.planners.trace import GameCrash, Trace
 from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, position
 
@@ -527,6 +531,38 @@ class GoExplore:
             weights = weights * self.low_level_weight ** (level.max() - level)
         return weights
 
+    def games(self) -> tuple[str, ...]:
+        """The game kinds it runs on (carrt.games.contract): every game with fixed weights and
+        no seeder; minigrid only with a cloned policy's prior or rollouts (CA-Go-Explore: their
+        views and demonstrations are minigrid's, for now)."""
+        plain = self.seeder is None and type(self.prior) in (FixedPrior, GameWeights)
+        return (MINIGRID, ATARI) if plain else (MINIGRID,)
+
+    def check_game(self, game: Any) -> None:
+        """One line when the game's cell is not of the kind this planner takes: `cell="domain"`
+        (carrt's variant, the Montezuma and Pitfall presets) a domain-knowledge cell, whose
+        fields the selector reads (`cell_parts`); `cell="frame"` (the downscaled preset) a
+        frame."""
+        if kind_of(game) == MINIGRID:
+            return
+        parts = getattr(game, "cell_parts", None)
+        spec = getattr(game, "cell_spec", None)
+        cell = getattr(spec, "name", "?")
+        if self.cell == "frame" and parts is not None:
+            raise ValueError(
+                f"cell={cell} is not valid under planner {self.name}, which takes a frame cell "
+                "(Go-Explore's downscaled frame, the reference's generic Atari cell): choose "
+                "cell=downscaled, or a domain-knowledge planner (go_explore, "
+                "go_explore_ref_montezuma) for this cell"
+            )
+        if self.cell == "domain" and parts is None:
+            raise ValueError(
+                f"cell={cell} is not valid under planner {self.name}, which takes a "
+                "domain-knowledge cell (level, room, objects, x and y bins, whose fields its "
+                "selector reads): choose cell=montezuma (MontezumaRevenge) or cell=room "
+                "(Venture, PrivateEye), or planner=go_explore_ref_downscaled for a frame cell"
+            )
+
     @collector_paused
     def explore(
         self,
@@ -537,6 +573,8 @@ class GoExplore:
         progress: Progress | None = None,
     ) -> ExplorationResult:
         budget = check_budget(budget)
+        if kind_of(problem.sim) != MINIGRID:
+            return self._explore_game(problem, rng, budget, progress)
         sim = problem.sim
         steps_before = sim.steps
         found = Discoveries(problem.reachable)
@@ -843,6 +881,253 @@ class GoExplore:
                 **extras,
                 "archive_cells": len(states),
                 "episodes": episodes,
+                "best_score": max(state_scores),
+                "best_level": max(selection.level),
+                **prior.stats(),
+            },
+        )
+
+    def _explore_game(
+        self,
+        problem: Problem,
+        rng: np.random.Generator,
+        budget: int,
+        progress: Progress | None,
+    ) -> ExplorationResult:
+        """Go-Explore on a game of the contract beyond minigrid (an Atari game), the reference's
+        loop (goexplore.py `run_cycle`) over the game's own cells.
+
+        - The archive is keyed by the game's cell (`cell=`) and keeps one state per cell: the
+          only states snapshotted (cloned) are those it keeps; every other step asks the game
+          its current cell and score (`current_cell`, `current_score`).
+        - The score is the reward accumulated along the path (the ALE's), and a cell's state is
+          replaced by one of a higher score, or as high and a shorter trajectory (`better`,
+          the reference's `should_accept_cell`); the level is part of the cell (Montezuma's),
+          so it never trades against the score.
+        - An exploration ends at a terminal state (a lost life under `env.life_loss=ends`, the
+          reference's end at a death, or the game's end). With `done_cell` every such state is
+          the one DONE cell (never chosen; an improvement of it counts as the reference counts
+          it); without, a terminal state never joins the archive. Either way its cell counts
+          as found, reached, and every step it cost counts.
+        - The selection's terms read the cell's parts (`game.cell_parts`): its missing
+          neighbours (the reference's, across rooms past the archive's range of bins), the
+          score term over the cells of its place (the keys held), its level; a frame cell has
+          none of them. `door_weight` and `doors` are minigrid's and count nothing here.
+        """
+        sim = problem.sim
+        steps_before = sim.steps
+        parts = sim.cell_parts
+        trace = Trace()  # each kept state's parent and the actions from it: the found paths
+        found = problem.traced_discoveries(trace.path)
+        discovered = found.seen
+        prior = self.prior
+        if type(prior) is FixedPrior:  # weights over the game's actions (GameWeights.fit)
+            prior = GameWeights(prior.weights)
+        prior = fit_prior(prior, sim.n_actions, self.name)
+        prior.start(problem)
+        draw = prior.draw
+        step, restore, snapshot = sim.step, sim.restore, sim.snapshot
+        current_cell, current_score = sim.current_cell, sim.current_score
+        reference = self.counting == "reference"
+        reset_now = self.reset_on_update and not reference  # carrt's: at the replacement
+        done_cell = self.done_cell
+        repeat_prob, explore_steps = self.repeat_prob, self.explore_steps
+
+        # the archive: cell -> its entry; per entry its state, score, trace node, trajectory
+        # length and cell; its selection weight's terms in `selection`
+        archive: dict[Any, int] = {}
+        states: list = []
+        state_scores: list[float] = []
+        nodes: list[int] = []
+        lengths: list[int] = []
+        cells_of: list = []
+        selection = ArchiveWeights(self)
+        seen, chosen, since_new = selection.seen, selection.chosen, selection.since_new
+        missing, missing_vertical, touch = (
+            selection.missing,
+            selection.missing_vertical,
+            selection.touch,
+        )
+        scored = parts is not None and (self.high_score_weight or self.low_score_weight)
+        no_higher, no_lower = selection.no_higher, selection.no_lower
+        by_place: dict[Any, list[tuple[int, int]]] = {}
+        # per missing neighbour (a cell not in the archive), the entries that count it, and
+        # whether it is their vertical one; the archive's range of x and y bins
+        waiting: dict[Any, list[tuple[int, bool]]] = {}
+        bounds: list[tuple[int, int]] = []
+        offsets = ((1, 0), (-1, 0), (0, 1), (0, -1))  # the last two vertical
+
+        def count_neighbours(entry: int) -> None:
+            cell = cells_of[entry]
+            xs, ys = bounds
+            absent = vertical = 0
+            for k, (dx, dy) in enumerate(offsets):
+                neighbour = parts.neighbour(cell, dx, dy, xs, ys)
+                if neighbour is None or neighbour not in archive:
+                    absent += 1
+                    vertical += k >= 2
+                    if neighbour is not None:
+                        waiting.setdefault(neighbour, []).append((entry, k >= 2))
+            missing[entry], missing_vertical[entry] = absent, vertical
+            touch(entry)
+
+        def add(cell: Any, state: Any, node: int, length: int, score: float) -> int:
+            entry = selection.add(parts.level(cell) if parts is not None else 0, False)
+            archive[cell] = entry
+            states.append(state)
+            state_scores.append(score)
+            nodes.append(node)
+            lengths.append(length)
+            cells_of.append(cell)
+            if parts is None:
+                return entry
+            x, y = parts.xy(cell)
+            if not bounds:
+                bounds[:] = [(x, x), (y, y)]
+            (x0, x1), (y0, y1) = bounds
+            if x0 <= x <= x1 and y0 <= y <= y1:
+                for e, vertical in waiting.pop(cell, ()):
+                    missing[e] -= 1
+                    missing_vertical[e] -= vertical
+                    touch(e)
+                count_neighbours(entry)
+            else:  # the range grew: every neighbour past its edge moved (the reference's
+                # update_all)
+                bounds[:] = [(min(x0, x), max(x1, x)), (min(y0, y), max(y1, y))]
+                waiting.clear()
+                for e in range(len(cells_of)):
+                    count_neighbours(e)
+            if scored:
+                # the reference's score term (randselectors.py get_pos_weight): whether no cell
+                # of the same place (level, room, x, y) holds more objects, or fewer
+                group = by_place.setdefault(parts.place(cell), [])
+                group.append((entry, parts.objects(cell)))
+                for e, count in group:
+                    higher = int(not any(other > count for _, other in group))
+                    lower = int(not any(other < count for _, other in group))
+                    if higher != no_higher[e] or lower != no_lower[e] or e == entry:
+                        no_higher[e], no_lower[e] = higher, lower
+                        touch(e)
+            return entry
+
+        def replace(known: int, state: Any, score: float, node: int, length: int) -> None:
+            states[known] = state
+            state_scores[known] = score
+            nodes[known] = node
+            lengths[known] = length
+            if reset_now:
+                seen[known] = chosen[known] = since_new[known] = 0
+                touch(known)
+
+        root = problem.start
+        restore(root)
+        root_cell = sim.cell(root)
+        found.record(root_cell, 0, 0)
+        add(root_cell, root, 0, 0, current_score())
+
+        iteration = episodes = ended = 0
+        draws = 1 + 2 * explore_steps
+        # the DONE cell's best score and length (the reference's Cell(): -inf, inf)
+        done_score, done_length = -math.inf, math.inf
+        while iteration < budget:
+            # select `batch` cells from one set of weights (the reference's choose_cell), each
+            # explored from the state it has now
+            n = len(states)
+            cum = selection.cumulative()
+            us = rng.random(self.batch * draws).tolist()
+            picks = []
+            for b in range(self.batch):
+                entry = min(int(np.searchsorted(cum, us[b * draws] * cum[-1], "right")), n - 1)
+                picks.append((entry, states[entry], nodes[entry], lengths[entry], b * draws))
+            to_reset: set[int] = set()  # the reference's cells_to_reset
+            for entry, start_state, start_node, start_length, at in picks:
+                if iteration >= budget:
+                    break
+                chosen[entry] += 1
+                since_new[entry] += 1
+                touch(entry)
+                episodes += 1
+                seen_now = {entry}  # the cells this exploration has seen (the reference's)
+                if reference:
+                    seen[entry] += 1
+                # return: restore its state (free)
+                restore(start_state)
+                # explore from it: each step repeats the last action with `repeat_prob`
+                actions: list[int] = []
+                action = -1
+                found_new = False
+                for k in range(explore_steps):
+                    if iteration >= budget:
+                        break
+                    iteration += 1
+                    if action < 0 or us[at + 1 + 2 * k] >= repeat_prob:
+                        action = draw(None, None, iteration, us[at + 2 + 2 * k])
+                    actions.append(action)
+                    terminal = step(action)
+                    cell = current_cell()
+                    score = current_score()
+                    length = start_length + k + 1
+                    if terminal:  # reached, found, never explored from: the exploration ends
+                        ended += 1
+                        if cell not in discovered:
+                            found.record(cell, iteration, trace.add(start_node, tuple(actions)))
+                        if done_cell and better(score, length, done_score, done_length):
+                            done_score, done_length = score, length
+                            if reference:
+                                since_new[entry] = 0
+                        break
+                    known = archive.get(cell)
+                    if known is None:  # a new cell joins the archive
+                        node = trace.add(start_node, tuple(actions))
+                        new = add(cell, snapshot(), node, length, score)
+                        if cell not in discovered:
+                            found.record(cell, iteration, node)
+                        found_new = True
+                        if reference:  # seen once, now; its counts reset after the batch
+                            seen[new] = 1
+                            seen_now.add(new)
+                            to_reset.add(new)
+                            since_new[entry] = 0
+                        continue
+                    if not reference:
+                        seen[known] += 1
+                        touch(known)
+                    elif known not in seen_now:  # once per exploration
+                        seen_now.add(known)
+                        seen[known] += 1
+                        touch(known)
+                    if better(score, length, state_scores[known], lengths[known]):
+                        # a better trajectory to a known cell replaces its state
+                        node = trace.add(start_node, tuple(actions))
+                        replace(known, snapshot(), score, node, length)
+                        if reference:
+                            to_reset.add(known)
+                            since_new[entry] = 0
+                if found_new:
+                    since_new[entry] = 0
+                if progress is not None and episodes % 256 == 0:
+                    progress(iteration, len(found))
+            if reference and self.reset_on_update:
+                # --reset_cell_on_update: every cell the batch added or improved starts again
+                for known in to_reset:
+                    seen[known] = chosen[known] = since_new[known] = 0
+                    touch(known)
+        if progress is not None:
+            progress(iteration, len(found))
+        sim.restore(root)
+        # the nested functions' shared closure, a cycle once compiled
+        add = replace = count_neighbours = None  # noqa: F811, F841
+        return ExplorationResult(
+            discoveries=found.rows,
+            iterations=iteration,
+            env_steps=sim.steps - steps_before,
+            positions_seeded=1,
+            saturated_at=None,
+            tree_size=len(states),
+            extras={
+                "archive_cells": len(states),
+                "episodes": episodes,
+                "explorations_ended": ended,
                 "best_score": max(state_scores),
                 "best_level": max(selection.level),
                 **prior.stats(),

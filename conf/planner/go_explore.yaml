@@ -14,8 +14,8 @@ name: go_explore
 # Atari's 100 steps at 95% repetition suit frame-level actions; here one action is one cell or
 # a quarter turn, and repeating a turn undoes nothing new: 8 steps, no repetition (6, 12, 16
 # and 32 steps, and repeating with 0.5, saturated no more maps)
-explore_steps: 8
-repeat_prob: 0.0
+explore_steps: ${carrt.on_game:8,100}
+repeat_prob: ${carrt.on_game:0.0,0.95}
 # the prior of a new action: the hand weights (null: uniform over the seven actions)
 weights: ${weights.per_action}
 # [weight, power] of the times seen, times chosen, times chosen since it led to a new cell:

@@ -47,6 +47,6 @@ doors: none  # (a frame holds every door)
 done_cell: true  # goexplore.py 404, 952-953
 # carrt's explorer, as go_explore_ref_montezuma.yaml says why (main.py 547-548 literally:
 # planner.explore_steps=100 planner.repeat_prob=0.95 planner.weights=null)
-explore_steps: 8
-repeat_prob: 0.0
-weights: ${weights.per_action}
+explore_steps: ${carrt.on_game:8,100}
+repeat_prob: ${carrt.on_game:0.0,0.95}
+weights: ${carrt.on_game:${weights.per_action},null}

@@ -69,6 +69,6 @@ done_cell: true
 # this keeps carrt's explorer (conf/planner/go_explore.yaml): 8 steps, no repetition, the hand
 # weights. The reference's literally: planner.explore_steps=100 planner.repeat_prob=0.95
 # planner.weights=null
-explore_steps: 8
-repeat_prob: 0.0
-weights: ${weights.per_action}
+explore_steps: ${carrt.on_game:8,100}
+repeat_prob: ${carrt.on_game:0.0,0.95}
+weights: ${carrt.on_game:${weights.per_action},null}
