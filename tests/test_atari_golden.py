@@ -4,7 +4,8 @@ results: rewrite them on purpose with `python tests/test_atari_golden.py`, and s
 commit.
 
 Each run is short (the emulator costs about a hundred times a minigrid step): every planner that
-runs on Atari, on each game carrt knows the RAM of, with each cell kind.
+runs on Atari, on each game carrt knows the RAM of, with each cell kind, and Go-Explore (carrt's
+variant and the presets) on the cells of their kinds.
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 RECORDS = ROOT / "tests" / "golden" / "atari.json"
 BUDGET = 300
+# Go-Explore's explorations are 100 steps each, drawn 100 cells a batch: a longer run, so that
+# its archive grows past the first few explorations
+BUDGETS = {"go_explore": 2000, "go_explore_ref_montezuma": 2000, "go_explore_ref_downscaled": 2000}
+# the planners that draw from hand weights: the ALE's 18 (conf/weights/atari.yaml)
+HAND_WEIGHTS = ("weighted_rrt", "go_explore")
 # (planner, game, cell, seed)
 SAMPLE = (
     ("rrt", "MontezumaRevenge", "montezuma", 0),
@@ -30,6 +36,10 @@ SAMPLE = (
     ("weighted_rrt", "PrivateEye", "room", 0),
     ("rrt", "Pitfall", "downscaled", 0),
     ("rrt", "Freeway", "downscaled", 0),
+    ("go_explore", "MontezumaRevenge", "montezuma", 0),
+    ("go_explore_ref_montezuma", "MontezumaRevenge", "montezuma", 0),
+    ("go_explore_ref_montezuma", "MontezumaRevenge", "montezuma", 1),
+    ("go_explore_ref_downscaled", "Pitfall", "downscaled", 0),
 )
 
 
@@ -45,9 +55,9 @@ def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
         f"cell={cell}",
         f"planner={planner}",
         f"seed={seed}",
-        f"budget={BUDGET}",
+        f"budget={BUDGETS.get(planner, BUDGET)}",
         "progress=false",
-    ] + (["weights=atari"] if planner == "weighted_rrt" else [])
+    ] + (["weights=atari"] if planner in HAND_WEIGHTS else [])
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides)
     problem, result, _ = explore(cfg)

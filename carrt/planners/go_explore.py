@@ -102,7 +102,7 @@ from carrt.planners.frontier import RolloutNodes
 from carrt.planners.priors import FixedPrior, Prior, StateClonedPrior
 from carrt.planners.rrt import fit_prior
 from carrt.planners.trace import GameCrash, Trace
-from carrt.state import LOC_CARRIED, LOC_GRID, STATE_BITS, STATE_MASK, position
+from carrt.state import LOC_CARRIED, LOC_GRID, N_ACTIONS, STATE_BITS, STATE_MASK, position
 
 
 def _nonnegative(name: str, value: float) -> float:
@@ -462,6 +462,8 @@ class GoExplore:
             raise ValueError(f"repeat_prob={repeat_prob!r} is not valid: it must be in [0, 1)")
         self.explore_steps = explore_steps
         self.repeat_prob = float(repeat_prob)
+        if prior is None and weights is not None and len(weights) != N_ACTIONS:
+            prior = GameWeights(weights)  # a game's actions' (weights=atari: the ALE's 18)
         if prior is None:
             prior = FixedPrior(weights) if weights is not None else FixedPrior.uniform()
         self.prior = prior
@@ -543,8 +545,13 @@ class GoExplore:
         (carrt's variant, the Montezuma and Pitfall presets) a domain-knowledge cell, whose
         fields the selector reads (`cell_parts`); `cell="frame"` (the downscaled preset) a
         frame."""
+        prior = self.prior
         if kind_of(game) == MINIGRID:
+            if type(prior) is GameWeights and len(prior.weights) != N_ACTIONS:
+                prior.fit(N_ACTIONS, self.name)  # refused: weights of another game's actions
             return
+        if type(prior) in (FixedPrior, GameWeights):  # its weights, one per action of the game
+            GameWeights(prior.weights).fit(game.n_actions, self.name)
         parts = getattr(game, "cell_parts", None)
         spec = getattr(game, "cell_spec", None)
         cell = getattr(spec, "name", "?")
@@ -921,7 +928,7 @@ class GoExplore:
         found = problem.traced_discoveries(trace.path)
         discovered = found.seen
         prior = self.prior
-        if type(prior) is FixedPrior:  # weights over the game's actions (GameWeights.fit)
+        if type(prior) in (FixedPrior, GameWeights):  # over the game's actions (`fit`)
             prior = GameWeights(prior.weights)
         prior = fit_prior(prior, sim.n_actions, self.name)
         prior.start(problem)
