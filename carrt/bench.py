@@ -711,8 +711,12 @@ def bench_compiled(budget: int = 20000, rounds: int = 3) -> None:
 def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: int = 3) -> None:
     """An Atari game's cost per iteration over ALE's own floor, measured side by side: the raw
     ALE (4 frames of `act`; restore, 4 frames, clone: what any restoring search pays), the
-    contract's restore + step + snapshot (carrt.games.atari), and RRT and weighted RRT through
-    the contract (whole runs of `iterations`, per iteration)."""
+    contract's restore + step + snapshot (carrt.games.atari), and RRT, weighted RRT and
+    Go-Explore (carrt's variant and the Montezuma preset, on Montezuma) through the contract
+    (whole runs of `iterations`, per iteration). Frontier refuses a game (its classes are
+    minigrid's rules): it has no row."""
+    from omegaconf import OmegaConf
+
     from carrt.games.atari import ALE_STATE, AtariGame, make_problem
     from carrt.games.cells import CellSpec
     from carrt.games.weights import GameWeights
@@ -775,6 +779,22 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
             name="weighted_rrt",
         ),
     }
+
+    def composed(*overrides: str) -> Callable[[], object]:
+        """A planner as `carrt.run` builds it from its config on this game."""
+        import hydra
+
+        from carrt.run import game_planner_config, resolved
+
+        cfg = compose(["env=atari", f"env.game={game}", f"cell={cell.name}", *overrides])
+        planner = game_planner_config(OmegaConf.create(resolved(cfg)["planner"]))
+        return lambda: hydra.utils.instantiate(planner, _convert_="all")
+
+    # Go-Explore: carrt's variant (the hand weights over the 18 actions) and the Montezuma
+    # preset, each an exploration of 100 steps from a restored cell, cloning the states kept
+    if game == "MontezumaRevenge":  # (their cell: Montezuma's domain knowledge)
+        planners["go_explore"] = composed("planner=go_explore", "weights=atari")
+        planners["go_explore_ref_montezuma"] = composed("planner=go_explore_ref_montezuma")
 
     def planner_run(make: Callable[[], object]) -> Callable[[int], None]:
         problem = make_problem(env, cell_cfg, 0)  # built once: a run starts from its start

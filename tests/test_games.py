@@ -265,9 +265,10 @@ def test_the_bench_section_prints_every_contender(capsys):
 
     bench_atari(iterations=30, rounds=1)
     out = capsys.readouterr().out
-    for name in ("ALE floor", "AtariGame restore + step + snapshot", "rrt", "weighted_rrt"):
+    names = ("ALE floor", "AtariGame restore + step + snapshot", "rrt", "weighted_rrt")
+    for name in (*names, "go_explore", "go_explore_ref_montezuma"):
         assert f"  {name}" in out
-    assert out.count("x ALE's floor") == 5
+    assert out.count("x ALE's floor") == 7
 
 
 @pytest.mark.parametrize(
