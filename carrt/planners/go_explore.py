@@ -62,6 +62,16 @@ The reference's rules, as options (each default is carrt's):
 
 The seeder's states (CA-Go-Explore) are counted as carrt counts, whatever `counting` says.
 
+**On a game beyond minigrid** (an Atari game, `env=atari`) the same rules run over the game's
+own cells (`GoExplore._explore_game`): the archive is keyed by the game's cell (`cell=`) and
+keeps one state per cell, the score is the reward accumulated along the path (ALE's, whatever
+`score` says: a game has no other), a terminal state (a lost life, the game's end) ends the
+exploration, and the selection's neighbour, score and level terms read the cell's fields
+through the game's `cell_parts` (none for a downscaled frame). `cell` says which kind of cell a
+planner takes (`domain`, or `frame`: `check_game` refuses the other kind); `doors`,
+`door_weight` and `level_in_cell` are minigrid's. The fixed weights are over the game's
+actions (`weights=atari`; uniform weights of minigrid's 7 stand for uniform over the game's).
+
 CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds them to Frontier:
 
 - **Rollouts as the first cells.** Before the first iteration, CA-RRT's K rollouts of N steps of

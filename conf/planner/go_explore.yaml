@@ -13,7 +13,9 @@ _target_: carrt.planners.GoExplore
 name: go_explore
 # Atari's 100 steps at 95% repetition suit frame-level actions; here one action is one cell or
 # a quarter turn, and repeating a turn undoes nothing new: 8 steps, no repetition (6, 12, 16
-# and 32 steps, and repeating with 0.5, saturated no more maps)
+# and 32 steps, and repeating with 0.5, saturated no more maps). On Atari (env=atari, with
+# weights=atari) the reference's 100 steps at 0.95 (`carrt.on_game`: minigrid's, then Atari's;
+# a minigrid config resolves to the values it had)
 explore_steps: ${carrt.on_game:8,100}
 repeat_prob: ${carrt.on_game:0.0,0.95}
 # the prior of a new action: the hand weights (null: uniform over the seven actions)

@@ -6,6 +6,7 @@
 # with main.py's defaults (robustified/goexplore_py/main.py) for what the script leaves out:
 # the selection is the times seen alone. What differs from the reference: README, "Planners".
 #   python -m carrt.run planner=go_explore_ref_downscaled env=dual_hallway seed=0
+#   python -m carrt.run planner=go_explore_ref_downscaled env=atari cell=downscaled env.game=Pitfall
 defaults:
   - /schema/planner@_here_: go_explore_ref  # its keys and their types
   - _self_
@@ -45,8 +46,8 @@ cell: frame
 level_in_cell: false  # a frame shows the locks opened already
 doors: none  # (a frame holds every door)
 done_cell: true  # goexplore.py 404, 952-953
-# carrt's explorer, as go_explore_ref_montezuma.yaml says why (main.py 547-548 literally:
-# planner.explore_steps=100 planner.repeat_prob=0.95 planner.weights=null)
+# carrt's explorer on minigrid, as go_explore_ref_montezuma.yaml says why; on Atari main.py
+# 547-548's literally (100 steps, a mean repeat of 20, uniform actions)
 explore_steps: ${carrt.on_game:8,100}
 repeat_prob: ${carrt.on_game:0.0,0.95}
 weights: ${carrt.on_game:${weights.per_action},null}

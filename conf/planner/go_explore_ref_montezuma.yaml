@@ -4,9 +4,11 @@
 #           --low_level_weight=0.1 --remember_rooms --reset_cell_on_update --game=montezuma
 # with main.py's defaults (robustified/goexplore_py/main.py) for what the script leaves out.
 # Each value cites its line; where a minigrid game has no counterpart, the mapping is written
-# down, and README, "Planners", lists what differs from the reference. Atari: once `env=atari`
-# exists, this preset runs there with the ALE's cell in place of carrt's (README).
+# down, and README, "Planners", lists what differs from the reference. On Atari it runs with the
+# game's cell (cell=montezuma, its default), the ALE's reward and the reference's explorer
+# (README, "Real games", Go-Explore on Atari):
 #   python -m carrt.run planner=go_explore_ref_montezuma env=dual_hallway seed=0
+#   python -m carrt.run planner=go_explore_ref_montezuma env=atari budget=500000 seed=0
 defaults:
   - /schema/planner@_here_: go_explore_ref  # its keys and their types
   - _self_
@@ -67,8 +69,9 @@ done_cell: true
 # of times of mean 20, drawn uniformly (main.py 547-548, explorers.py 25-41). Those count Atari
 # frames, where moving one cell takes many; a minigrid action moves a whole cell or turns, so
 # this keeps carrt's explorer (conf/planner/go_explore.yaml): 8 steps, no repetition, the hand
-# weights. The reference's literally: planner.explore_steps=100 planner.repeat_prob=0.95
-# planner.weights=null
+# weights. On Atari (env=atari) the reference's literally, in its own units: 100 steps, repeating
+# with 0.95 (a hold of mean 20), uniform over the 18 actions (`carrt.on_game`: minigrid's values
+# first, Atari's second; a minigrid config resolves to the values it had, and keeps its hash)
 explore_steps: ${carrt.on_game:8,100}
 repeat_prob: ${carrt.on_game:0.0,0.95}
 weights: ${carrt.on_game:${weights.per_action},null}

@@ -6,6 +6,9 @@
 # with main.py's defaults (robustified/goexplore_py/main.py) for what the script leaves out:
 # the selection is the times seen alone. What differs from the reference: README, "Planners".
 #   python -m carrt.run planner=go_explore_ref_pitfall env=dual_hallway seed=0
+# On Atari it takes a room cell (Venture, PrivateEye): carrt knows no room byte of Pitfall, whose
+# room the reference counts along the path (README, "Planners"):
+#   python -m carrt.run planner=go_explore_ref_pitfall env=atari env.game=Venture cell=room
 defaults:
   - /schema/planner@_here_: go_explore_ref  # its keys and their types
   - _self_
@@ -42,8 +45,8 @@ level_in_cell: true
 cell: domain
 doors: none
 done_cell: true  # goexplore.py 404, 952-953
-# carrt's explorer, as go_explore_ref_montezuma.yaml says why (main.py 547-548 literally:
-# planner.explore_steps=100 planner.repeat_prob=0.95 planner.weights=null)
+# carrt's explorer on minigrid, as go_explore_ref_montezuma.yaml says why; on Atari main.py
+# 547-548's literally (100 steps, a mean repeat of 20, uniform actions)
 explore_steps: ${carrt.on_game:8,100}
 repeat_prob: ${carrt.on_game:0.0,0.95}
 weights: ${carrt.on_game:${weights.per_action},null}
