@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 
 from carrt import records
 from carrt.games.atari import PYRAMID_XY, AtariGame, make_problem
@@ -143,3 +144,27 @@ def test_a_montezuma_cells_neighbours_cross_the_pyramids_rooms():
     assert room.objects(game.cell(game.snapshot())) == 0 and room.level((3, 4, 5)) == 0
     assert room.neighbour((3, 0, 5), -1, 0, (0, 9), (0, 9)) is None  # no layout of rooms
     assert AtariGame("ALE/Pitfall-v5", CellSpec("downscaled", "downscaled")).cell_parts is None
+
+
+def test_an_atari_run_leaves_no_cycles():
+    """As every planner's minigrid run (tests/test_collector.py): with the collector off before
+    and after, a Go-Explore run on Atari leaves nothing that only a collection would free."""
+    import gc
+
+    import hydra
+
+    from carrt.run import build_problem, game_planner_config
+
+    c = resolved(run_cfg("go_explore_ref_montezuma", "MontezumaRevenge", "montezuma", []))
+    planner = game_planner_config(OmegaConf.create(c["planner"]))
+    explorer = hydra.utils.instantiate(planner, _convert_="all")
+    problem = build_problem(c)
+    gc.collect()  # what composing the config left
+    gc.disable()
+    try:
+        result = explorer.explore(problem, np.random.default_rng(0), BUDGET)
+        del result
+        assert gc.collect() == 0
+        assert problem.sim.steps == BUDGET
+    finally:
+        gc.enable()
