@@ -168,3 +168,11 @@ def test_an_atari_run_leaves_no_cycles():
         assert problem.sim.steps == BUDGET
     finally:
         gc.enable()
+
+
+def test_the_atari_weights_on_minigrid_are_one_line(tmp_path):
+    with pytest.raises(ValueError) as e:
+        run(cfg("planner=go_explore", "weights=atari", env="dual_hallway"), tmp_path / "run")
+    message = str(e.value)
+    assert "\n" not in message and all(w in message for w in ("18", "7", "weights=ours")), message
+    assert not (tmp_path / "run").exists()

@@ -557,8 +557,11 @@ class GoExplore:
         frame."""
         prior = self.prior
         if kind_of(game) == MINIGRID:
-            if type(prior) is GameWeights and len(prior.weights) != N_ACTIONS:
-                prior.fit(N_ACTIONS, self.name)  # refused: weights of another game's actions
+            if type(prior) is GameWeights:  # weights of another game's actions
+                raise ValueError(
+                    f"planner {self.name}'s weights give {len(prior.weights)} actions, and "
+                    f"minigrid has {N_ACTIONS}: choose weights with one per action (weights=ours)"
+                )
             return
         if type(prior) in (FixedPrior, GameWeights):  # its weights, one per action of the game
             GameWeights(prior.weights).fit(game.n_actions, self.name)
