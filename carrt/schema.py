@@ -328,13 +328,16 @@ def on_game(minigrid: Any, game: Any, *, _root_: Any) -> Any:
     return game if env is not None and "game" in env else minigrid
 
 
-def register() -> None:
-    store = ConfigStore.instance()
-    for (group, name), node in SCHEMAS.items():
-        store.store(group=group, name=name, node=node, provider="carrt")
+def register_resolvers() -> None:
     if not OmegaConf.has_resolver(ON_GAME):
         OmegaConf.register_new_resolver(ON_GAME, on_game)
 
 
-if not OmegaConf.has_resolver(ON_GAME):  # a process that only imports the schema resolves too
-    OmegaConf.register_new_resolver(ON_GAME, on_game)
+def register() -> None:
+    store = ConfigStore.instance()
+    for (group, name), node in SCHEMAS.items():
+        store.store(group=group, name=name, node=node, provider="carrt")
+    register_resolvers()
+
+
+register_resolvers()  # a process that only imports the schema resolves its configs too
