@@ -410,13 +410,23 @@ def _completed(job: Job) -> tuple[bool | str | None, dict]:
 
 
 def batches(todo: Iterable[Job], size: int) -> list[list[Job]]:
-    """Jobs in batches of at most `size`, the jobs on one map together, in sweep order."""
+    """Jobs in batches of at most `size`, the jobs on one map together, in sweep order.
+
+    A map's jobs fill batches of their own, and what is left of them (all of them, in a sweep
+    over seeds, where each seed is its own map) joins the batch before when it fits: every
+    batch is one call to a worker, or one array task, so a sweep of one job a map still goes
+    out `size` jobs at a time."""
     by_map: dict[tuple, list[Job]] = {}
     for job in todo:
         by_map.setdefault(job.map_key, []).append(job)
     out: list[list[Job]] = []
     for group in by_map.values():
-        out.extend(group[i : i + size] for i in range(0, len(group), size))
+        for i in range(0, len(group), size):
+            chunk = group[i : i + size]
+            if out and len(out[-1]) + len(chunk) <= size:
+                out[-1] += chunk
+            else:
+                out.append(chunk)
     return out
 
 

@@ -34,7 +34,20 @@ from carrt.checks import integer
 from carrt.jobs import Job, Outcome, Plan
 from carrt.sweep import launched, note_failure
 
-PRELOAD = ("carrt.envs", "carrt.planners", "carrt.reach", "carrt.sim", "carrt.records", "yaml")
+# what every run imports, in a worker before its first job: there the first run freezes the
+# collector's view of them (carrt.run), and loky's worker runs a full collection between two calls
+# at most once a second, which would otherwise walk every module imported later (a run's records
+# go through pyarrow.parquet, and pyarrow imports pandas)
+PRELOAD = (
+    "carrt.envs",
+    "carrt.planners",
+    "carrt.reach",
+    "carrt.sim",
+    "carrt.records",
+    "yaml",
+    "pyarrow.parquet",
+    "pandas",
+)
 # a worker's batch: small enough to keep the workers' loads even and the progress live
 MAX_BATCH = 8
 # how long a worker idles before it exits: long enough to outlast the planning between two

@@ -231,10 +231,23 @@ def test_batches_keep_the_jobs_on_one_map_together(hydra_loader):
         [f"planner={p}", f"seed={s}"] for p in ("rrt", "weighted_rrt", "go_explore") for s in (0, 1)
     ]
     derived, _ = jobs.jobs(loader, master, batch)
-    groups = jobs.batches(derived, size=8)
-    assert [[j.config["seed"] for j in g] for g in groups] == [[0, 0, 0], [1, 1, 1]]
+
+    def seeds(size):
+        return [[j.config["seed"] for j in g] for g in jobs.batches(derived, size=size)]
+
+    assert seeds(4) == [[0, 0, 0], [1, 1, 1]]
+    assert seeds(8) == [[0, 0, 0, 1, 1, 1]]  # one call, each map's jobs side by side
+    assert seeds(2) == [[0, 0], [0], [1, 1], [1]]
     assert sorted(j.num for g in jobs.batches(derived, size=2) for j in g) == list(range(6))
-    assert max(len(g) for g in jobs.batches(derived, size=2)) == 2
+
+
+def test_batches_pack_the_maps_of_a_sweep_over_seeds(hydra_loader):
+    # each seed is its own map: a batch of one job each would cost a call to a worker (an array
+    # task on Slurm) a job
+    loader, master = hydra_loader
+    derived, _ = jobs.jobs(loader, master, [["planner=rrt", f"seed={s}"] for s in range(10)])
+    groups = jobs.batches(derived, size=4)
+    assert [[j.num for j in g] for g in groups] == [[0, 1, 2, 3], [4, 5, 6, 7], [8, 9]]
 
 
 # -- the command line ------------------------------------------------------------------------------

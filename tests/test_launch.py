@@ -76,3 +76,28 @@ def test_the_workers_are_joblibs_and_stay_warm_from_one_pool_to_the_next():
         again = {second.submit(_pid).result() for _ in range(8)}
     assert isinstance(first, _ReusablePoolExecutor) and second is first
     assert again <= pids and len(pids) <= 2
+
+
+def _collector_after_a_run(config: dict, run_dir: Path) -> tuple[int, int]:
+    import gc
+
+    from carrt.run import run
+
+    run(config, run_dir, multirun=True)
+    return len(gc.get_objects()), gc.get_freeze_count()
+
+
+def test_a_worker_leaves_its_collector_next_to_nothing_to_walk(tmp_path):
+    # loky's worker runs a full collection between two calls (at most once a second); what it
+    # walks is what the worker's first run did not freeze: nearly nothing, when a worker has
+    # imported what a run imports (launch.PRELOAD) before that run
+    from hydra import compose, initialize_config_dir
+
+    from carrt.run import resolved
+
+    conf = Path(__file__).resolve().parents[1] / "conf"
+    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
+        cfg = compose("config", overrides=["planner=weighted_rrt", "seed=0", "budget=300"])
+    with launch._Pool(2) as pool:
+        tracked, frozen = pool.submit(_collector_after_a_run, resolved(cfg), tmp_path).result()
+    assert frozen > 0 and tracked < frozen / 20, (tracked, frozen)

@@ -326,8 +326,9 @@ def test_a_dead_worker_fails_only_its_job(tmp_path, always):
     if always:
         env["CARRT_TEST_KILL_ALWAYS"] = "1"
     args = ("planner=weighted_rrt", "planner._target_=carrt_test_killer.Killer")
+    # 24 jobs go out 3 to a batch (carrt.launch): the job that dies shares its batch with others
     proc = subprocess.run(
-        sweep(tmp_path / "sweep", *args, "seed=range(8)", "budget=300", "hydra.launcher.n_jobs=2"),
+        sweep(tmp_path / "sweep", *args, "seed=range(24)", "budget=300", "hydra.launcher.n_jobs=2"),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -337,14 +338,14 @@ def test_a_dead_worker_fails_only_its_job(tmp_path, always):
     done = sorted(int(p.parent.name) for p in (tmp_path / "sweep").glob("*/*/" + records.RUN_JSON))
     if always:
         assert proc.returncode == 1
-        assert "8 jobs: 0 complete already, 7 ran, 1 failed" in proc.stdout, proc.stdout
+        assert "24 jobs: 0 complete already, 23 ran, 1 failed" in proc.stdout, proc.stdout
         assert "seed=2" in proc.stderr and "died running it" in proc.stderr
         assert proc.stderr.count("FAILED") == 2  # as it happened, and in the list at the end
-        assert done == [0, 1, 3, 4, 5, 6, 7]
+        assert done == [s for s in range(24) if s != 2]
     else:
         assert proc.returncode == 0, proc.stderr[-2000:]
-        assert "8 jobs: 0 complete already, 8 ran, 0 failed" in proc.stdout
-        assert done == list(range(8))
+        assert "24 jobs: 0 complete already, 24 ran, 0 failed" in proc.stdout
+        assert done == list(range(24))
 
 
 def test_a_failure_of_an_earlier_sweep_is_not_this_ones(tmp_path):
