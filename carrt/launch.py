@@ -5,7 +5,8 @@ this module a `carrt.jobs.Plan`: every job composed, the complete ones already s
 runs here is only what is left:
 
 - `run_local`: joblib's worker processes (loky's reusable executor, the pool `joblib.Parallel`
-  runs on) that each take batches of jobs (the jobs on one map together) and keep their
+  runs on) that each take batches of jobs (the jobs on one map together, and the maps of a
+  sweep over seeds several to a batch: a batch is one call to a worker) and keep their
   imports, the cloned policy and its cache of views warm from one job to the next, and from one
   sweep to the next in the same process (`make figures` runs every figure in one). One worker
   runs the jobs in this process.
