@@ -5,7 +5,8 @@ this module a `carrt.jobs.Plan`: every job composed, the complete ones already s
 runs here is only what is left:
 
 - `run_local`: joblib's worker processes (loky's reusable executor, the pool `joblib.Parallel`
-  runs on) that each take batches of jobs (the jobs on one map together) and keep their
+  runs on) that each take batches of jobs (the jobs on one map together, and the maps of a
+  sweep over seeds several to a batch: a batch is one call to a worker) and keep their
   imports, the cloned policy and its cache of views warm from one job to the next, and from one
   sweep to the next in the same process (`make figures` runs every figure in one). One worker
   runs the jobs in this process.
@@ -34,7 +35,20 @@ from carrt.checks import integer
 from carrt.jobs import Job, Outcome, Plan
 from carrt.sweep import launched, note_failure
 
-PRELOAD = ("carrt.envs", "carrt.planners", "carrt.reach", "carrt.sim", "carrt.records", "yaml")
+# what every run imports, in a worker before its first job: there the first run freezes the
+# collector's view of them (carrt.run), and loky's worker runs a full collection between two calls
+# at most once a second, which would otherwise walk every module imported later (a run's records
+# go through pyarrow.parquet, and pyarrow imports pandas)
+PRELOAD = (
+    "carrt.envs",
+    "carrt.planners",
+    "carrt.reach",
+    "carrt.sim",
+    "carrt.records",
+    "yaml",
+    "pyarrow.parquet",
+    "pandas",
+)
 # a worker's batch: small enough to keep the workers' loads even and the progress live
 MAX_BATCH = 8
 # how long a worker idles before it exits: long enough to outlast the planning between two
