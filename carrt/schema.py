@@ -201,6 +201,22 @@ class BCConfig:
 
 
 @dataclass
+class FrameModelConfig(ModelConfig):
+    """A network over a game's frames: its output count is the game's (the ALE's 18)."""
+
+    actions: int = MISSING
+
+
+@dataclass
+class FrameBCConfig(BCConfig):
+    """conf/bc/cnn_atari.yaml: the paper's network over an Atari game's first-person view. Its
+    own schema, so that the minigrid bc configs hold no `actions` key (their checkpoints' names
+    hash their keys)."""
+
+    model: FrameModelConfig = MISSING
+
+
+@dataclass
 class EnvConfig:
     """conf/env_defaults.yaml and conf/env/*.yaml: a game and its parameters."""
 
@@ -302,6 +318,7 @@ SCHEMAS = {
     ("schema/planner", "oracle"): OracleConfig,
     ("schema/demo", "demo"): DemoConfig,
     ("schema/bc", "bc"): BCConfig,
+    ("schema/bc", "bc_frames"): FrameBCConfig,
     ("schema/env", "env"): EnvConfig,
     ("schema/env", "atari"): AtariEnvConfig,
     ("schema/cell", "cell"): CellConfig,

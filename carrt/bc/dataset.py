@@ -9,7 +9,12 @@ from carrt.sim import Simulator
 
 
 def replay_views(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
-    """(views, actions): the first-person view (56x56x3 uint8) the player saw before each action."""
+    """(views, actions): the first-person view (56x56x3 uint8) the player saw before each action
+    (an Atari game's: the frame's window around the player, carrt.demos.atari)."""
+    if demo.env_id.startswith("ALE/"):
+        from carrt.demos.atari import replay_views as game_views
+
+        return game_views(demo)
     sim = Simulator.make(demo.env_id, demo.instance, **dict(demo.env_kwargs))
     views, actions = [], []
     for action in demo.actions:

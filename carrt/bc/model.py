@@ -22,6 +22,10 @@ is a measurement, not a property of the shape: `python -m carrt.studies --only p
 prints how far the rollouts of both shapes reach, for several training seeds (README, "The
 paper's experiments"). An odd kernel is padded to keep the size ("same"); a kernel equal to
 its stride is not padded.
+
+On an Atari game (conf/bc/cnn_atari.yaml) the same network reads the frame's 56 x 56 window
+around the player (carrt.games.atari.view_window) and has one output per action of the ALE's
+full action space, 18; that file says what we chose where the paper gives nothing for frames.
 """
 
 from __future__ import annotations
@@ -59,7 +63,8 @@ class ResidualBlock(nn.Module):
 
 
 class PaperCNN(nn.Module):
-    """Views (N, 56, 56, 3) uint8 -> action logits (N, 7)."""
+    """Views (N, 56, 56, 3) uint8 -> action logits (N, actions): minigrid's 7 by default, an
+    Atari game's 18 (conf/bc/cnn_atari.yaml)."""
 
     def __init__(
         self,
@@ -68,6 +73,7 @@ class PaperCNN(nn.Module):
         dropout: float = 0.1,
         kernels: Sequence[int] = (8, 3),
         strides: Sequence[int] = (8, 1),
+        actions: int = N_ACTIONS,
     ):
         super().__init__()
         (c1, c2), (k1, k2), (s1, s2) = channels, kernels, strides
@@ -88,7 +94,7 @@ class PaperCNN(nn.Module):
             nn.ReLU(),
             nn.Linear(hidden, hidden),  # fully connected, 16
             nn.ReLU(),
-            nn.Linear(hidden, N_ACTIONS),  # one output per action
+            nn.Linear(hidden, int(actions)),  # one output per action
         )
 
     def forward(self, views: torch.Tensor) -> torch.Tensor:

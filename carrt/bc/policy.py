@@ -43,6 +43,10 @@ class ClonedPolicy:
         else:
             self.meta["engine"] = "numpy, by tile" if self.network.reads_tiles else "numpy"
         self.cache: dict[Any, Any] = {}
+        # its output count: minigrid's 7, an Atari game's 18 (the last layer's)
+        self.n_actions = [m for m in self.model.modules() if isinstance(m, nn.Linear)][
+            -1
+        ].out_features
 
     def forget(self) -> None:
         """Know no view, as when just loaded: its cache, and the first layer's rows per tile."""
@@ -74,6 +78,17 @@ class ClonedPolicy:
         with torch.inference_mode():
             rows = [self._model64(torch.from_numpy(view[None]))[0] for view in views]
             return np.array([on_grid(softmax(row.double().numpy())) for row in rows])
+
+    def of_view(self, view: bytes) -> list[float]:
+        """Uncached: the probabilities of a view given as its image's bytes (56x56x3 uint8, a
+        game's `first_person_view()`), on the grid."""
+        image = np.frombuffer(view, dtype=np.uint8)
+        if image.size != int(np.prod(VIEW_SHAPE)):
+            raise ValueError(
+                f"a view of {image.size} bytes: the policy reads {VIEW_SHAPE[0]}x{VIEW_SHAPE[1]}"
+                f"x{VIEW_SHAPE[2]} images ({int(np.prod(VIEW_SHAPE))} bytes)"
+            )
+        return self.probabilities(image.reshape(VIEW_SHAPE)[None])[0].tolist()
 
     def of_signature(self, signature: bytes) -> list[float]:
         """Uncached: the probabilities of the view a `Simulator.view_signature` stands for, on

@@ -50,6 +50,18 @@ def train(demo: Demonstration, bc: dict[str, Any]) -> dict[str, Any]:
     """Fit the bc config's model to the demonstration; returns the checkpoint payload."""
     start = time.perf_counter()
     views, actions = replay_views(demo)
+    outputs = int(bc["model"].get("actions", 7))
+    if int(actions.max()) >= outputs:
+        raise ValueError(
+            f"bc={bc.get('name')} has {outputs} outputs, and demonstration "
+            f"{demo.name or demo.env_id!r} plays action {int(actions.max())}: choose a bc config "
+            "with one output per action of its game (an Atari game's: bc=cnn_atari)"
+        )
+    if bc.get("mirror", False) and demo.env_id.startswith("ALE/"):
+        raise ValueError(
+            f"bc.mirror=true is not valid on {demo.env_id}: the mirror swaps minigrid's left and "
+            "right turns, and an Atari game's actions are not those; choose bc.mirror=false"
+        )
     if bc.get("mirror", False):
         mv, ma = mirror(views, actions)
         views, actions = np.concatenate([views, mv]), np.concatenate([actions, ma])

@@ -6,7 +6,8 @@
 
 They are recorded on instance 1_000_000 (`DEMO_INSTANCE`), outside every sweep's seed range,
 so that no evaluation run ever sees the map a demonstration was played on (docs/ARCHITECTURE.md).
-Their metadata says they come from the scripted tester (source "scripted"), not a person.
+Their metadata says they come from the scripted tester (source "scripted"), not a person;
+Montezuma's (`montezuma`) is scripted key presses (carrt.demos.atari.SCRIPT).
 """
 
 from __future__ import annotations
@@ -50,13 +51,19 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     for name in names:
         env_id, instance, kwargs = SHIPPED[name]
-        demo = scripted_demo(env_id, instance, kwargs, name=name, noise=NOISE.get(name, 0.0))
+        if env_id.startswith("ALE/"):  # an Atari game's: scripted key presses
+            from carrt.demos.atari import MONTEZUMA, ENV_KWARGS, montezuma_demo
+
+            assert (env_id, kwargs) == (MONTEZUMA, ENV_KWARGS), name
+            demo = montezuma_demo(instance, name=name)
+        else:
+            demo = scripted_demo(env_id, instance, kwargs, name=name, noise=NOISE.get(name, 0.0))
         path = save_demo(demo, args.out / name, overwrite=args.force)
         load_demo(str(path), env_id=env_id, instance=instance)  # it replays as stored
-        positions = len(demo_positions(demo))
+        reach = "" if env_id.startswith("ALE/") else f", {len(demo_positions(demo))} positions"
         print(
-            f"{name}: {env_id} instance {instance}, {len(demo.actions)} actions, "
-            f"{positions} positions -> {path} ({dir_size(path) / 1000:.0f} KB)"
+            f"{name}: {env_id} instance {instance}, {len(demo.actions)} actions{reach} -> "
+            f"{path} ({dir_size(path) / 1000:.0f} KB)"
         )
     return 0
 

@@ -18,6 +18,10 @@ written by `minari.create_dataset_from_buffers` (no jax needed) and readable by
   instance, env kwargs, source ("human" or "scripted"), demonstration name and carrt version,
   which `load_demo` reads back. Nothing lives outside Minari's files.
 
+An Atari game's demonstration (env id `ALE/<Game>-v5`) stores the first-person view instead
+(56x56x3 per step), the ALE action indices and the RAM of every step: carrt.demos.atari
+describes that format, which the browser recorder writes too.
+
 `load_demo` verifies what it loads: that the dataset exists and is readable, that it is on the
 env and instance asked for, and that replaying its actions through the `Simulator` reproduces
 its stored observations, so that a demonstration can never be silently replayed on another map.
@@ -205,7 +209,29 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     # (minari.load_dataset(<dir name>) finds it by its dir, under MINARI_DATASETS_PATH)
     stem = path.name if _MINARI_NAME.fullmatch(path.name) else "carrt_demo"
     dataset_id = stem if _VERSIONED.fullmatch(stem) else f"{stem}-v0"
-    episode = _record_episode(demo)
+    atari = _is_atari(demo.env_id)
+    if atari:  # an ALE game's demonstration: its format is carrt.demos.atari's
+        from carrt.demos import atari as game_demos
+
+        episode = game_demos.record_episode(demo)
+        spaces_and_requirements = (
+            spaces.Discrete(episode.pop("n_actions")),
+            game_demos.observation_space(),
+            [f"ale-py=={_version('ale-py')}"],
+        )
+        observations = game_demos.OBSERVATIONS
+    else:
+        episode = _record_episode(demo)
+        spaces_and_requirements = (
+            spaces.Discrete(7),
+            observation_space(),
+            [f"minigrid=={_version('minigrid')}"],
+        )
+        observations = (
+            "minigrid's 7x7x3 image encoding and direction per step (the mission is left out); "
+            "infos.agent_pos is the agent's cell"
+        )
+    action_space, obs_space, game_requirements = spaces_and_requirements
     spec = gym.spec(demo.env_id)
     spec = dataclasses.replace(spec, kwargs={**spec.kwargs, **dict(demo.env_kwargs)})
     carrt_meta = {
@@ -216,8 +242,7 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
         "source": demo.source,
         "name": name,
         "carrt_version": _carrt_version(),
-        "observations": "minigrid's 7x7x3 image encoding and direction per step (the mission is "
-        "left out); infos.agent_pos is the agent's cell",
+        "observations": observations,
     }
     json.dumps(carrt_meta)  # fail here, before anything is written, on unserializable kwargs
 
@@ -241,11 +266,11 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
                 dataset_id=dataset_id,
                 buffer=[buffer],
                 env=spec,
-                action_space=spaces.Discrete(7),
-                observation_space=observation_space(),
+                action_space=action_space,
+                observation_space=obs_space,
                 requirements=[
                     f"carrt=={_carrt_version()}",
-                    f"minigrid=={_version('minigrid')}",
+                    *game_requirements,
                     f"gymnasium=={_version('gymnasium')}",
                 ],
                 jpeg_encoding=False,  # lossless: loading compares observations exactly
@@ -480,7 +505,15 @@ def _load(name, root: Path, data_dir: Path, env_id, instance, verify: bool) -> D
     metadata = _read_metadata(data_dir, fix)
     meta = metadata["carrt"]
     episode, seed = _read_episode(data_dir, fix)
-    actions, image, direction, agent_pos = _check_episode(episode, data_dir / MAIN_FILE, fix)
+    atari = _is_atari(meta["env_id"])
+    if atari:
+        from carrt.demos import atari as game_demos
+
+        actions, views, rams = game_demos.check_episode(
+            episode, data_dir / MAIN_FILE, fix, DemoFileError
+        )
+    else:
+        actions, image, direction, agent_pos = _check_episode(episode, data_dir / MAIN_FILE, fix)
 
     where = f"{name!r} ({root})"
     if seed is not None and int(seed) != int(meta["instance"]):
@@ -508,9 +541,22 @@ def _load(name, root: Path, data_dir: Path, env_id, instance, verify: bool) -> D
         env_kwargs=dict(meta["env_kwargs"]),
         name=root.name,
     )
-    if verify:
+    if verify and atari:
+        problem = game_demos.differs(demo, views, rams)
+        if problem is not None:
+            raise DemoMismatchError(
+                f"this demonstration does not match its game: replaying {where} on "
+                f"{demo.env_id} seed {demo.instance}, {problem}. It was recorded with other "
+                f"settings or another version of the game; {fix}"
+            )
+    elif verify:
         verify_replay(demo, image, direction, agent_pos, where, fix)
     return demo
+
+
+def _is_atari(env_id: str) -> bool:
+    """An ALE game's id (carrt.demos.atari.is_atari, without importing the ALE)."""
+    return str(env_id).startswith("ALE/")
 
 
 def demo_metadata(name: str | os.PathLike) -> dict[str, Any]:

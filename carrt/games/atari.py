@@ -171,6 +171,21 @@ def rom_of(env_id: str) -> tuple[str, str]:
     return env_id.removeprefix("ALE/").removesuffix("-v5"), spec.kwargs["game"]
 
 
+def view_window(spec: GameSpec, ram: np.ndarray | bytes, screen: np.ndarray) -> np.ndarray:
+    """The first-person view of a game's state from its RAM and its screen (RGB): the screen's
+    VIEW x VIEW window centred on the player, black past the screen's edge. The player is found
+    from RAM: on Montezuma its sprite's middle stands at screen row 323 - y and column x + 4
+    (`GameSpec.extra["view"]`; measured against its face pixels, colour 228 in red, which
+    Go-Explore finds it by). A demonstration's stored observations are this, of gymnasium's
+    `env.step` (carrt.demos.atari)."""
+    row0, col0 = spec.extra["view"]
+    row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
+    half = VIEW // 2
+    padded = np.zeros((screen.shape[0] + VIEW, screen.shape[1] + VIEW, 3), dtype=np.uint8)
+    padded[half : half + screen.shape[0], half : half + screen.shape[1]] = screen
+    return padded[row : row + VIEW, col : col + VIEW].copy()
+
+
 class Snapshot(tuple):
     """A state: (x, y, key, cell, score, lives, dying, ale_state, parent, action). Two snapshots
     are equal when their keys are (the module's docstring: what is kept)."""
@@ -245,6 +260,9 @@ class AtariGame:
         self.action_names = tuple(a.name for a in self.actions)
         self.steps = 0
         self.lives_lost = 0
+        # frames emulated to draw a restored state's screen again for its view (`_screen`):
+        # beside `frames`, so that a cloned policy's cost is on record
+        self.view_frames = 0
         spec = self.spec
         rows = 1 + max(r for _, r in spec.layout.values()) if spec.layout else 1
         self.width = float(ROOM_SIZE * (spec.rooms if spec.has_rooms else 1))
@@ -319,6 +337,8 @@ class AtariGame:
         self.rooms: dict[Any, int] = {self._room_of(ram): self.steps} if self.has_rooms else {}
         self.best_score = 0.0
         self._state = self._make(ram, 0.0, self.ale.lives(), False, None, -1)
+        self._root, self._reset_screen = self._state, self.ale.getScreenRGB()
+        self._screen_current = True
         return self._state
 
     def _make(
@@ -340,6 +360,7 @@ class AtariGame:
             self.ale.restoreState(state[ALE_STATE])
             self._state = state
             self._pending = None
+            self._screen_current = False
 
     def step(self, action: int) -> bool:
         """One action for `frameskip` frames; True when the game is over, or a life was lost
@@ -367,6 +388,7 @@ class AtariGame:
         # the parent only where it is a snapshot: a path is read back through snapshots
         self._pending = (ram, score, lives, dying, self._state, action)
         self._state = None
+        self._screen_current = True
         return ale.game_over() or (lost and self.life_loss_ends)
 
     def _pending_state(self) -> tuple:
@@ -380,27 +402,44 @@ class AtariGame:
         return None  # an Atari game cannot say which cells are reachable
 
     def first_person_view(self) -> np.ndarray:
-        """The frame's 56 x 56 window around the player, RGB, black past the screen's edge: the
-        first-person view a cloned policy reads (the paper's view is 56 x 56 x 3, so its
-        network takes this as it is; our choice, the paper gives nothing for frames). The
-        player is found from RAM: on Montezuma its sprite's middle stands at screen row
-        323 - y and column x + 4 (measured against its face pixels, colour 228 in red,
-        which Go-Explore finds it by)."""
-        spec = self.spec
-        view = spec.extra.get("view")
-        if view is None:
+        """The frame's 56 x 56 window around the player (`view_window`): the first-person view
+        a cloned policy reads (the paper's view is 56 x 56 x 3, so its network takes this as it
+        is; our choice, the paper gives nothing for frames). After a restore the ALE's screen
+        is still the last one emulated (`restoreState` restores the machine, not its screen),
+        so the restored state's screen is drawn again first (`_screen`)."""
+        if self.spec.extra.get("view") is None:
             raise NoView(
                 f"{self.name} has no first-person view for a cloned policy: carrt knows where "
                 "the player is drawn on MontezumaRevenge only"
             )
-        ram = self.ale.getRAM()
-        row0, col0 = view
-        row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
-        half = VIEW // 2
-        frame = self.ale.getScreenRGB()
-        padded = np.zeros((frame.shape[0] + VIEW, frame.shape[1] + VIEW, 3), dtype=np.uint8)
-        padded[half : half + frame.shape[0], half : half + frame.shape[1]] = frame
-        return padded[row : row + VIEW, col : col + VIEW].copy()
+        return view_window(self.spec, self.ale.getRAM(), self._screen())
+
+    def _screen(self) -> np.ndarray:
+        """The current state's screen. A restored state's is drawn again by stepping its parent
+        with its action (exact, as every restore is), then the state itself is restored; those
+        frames are counted apart, in `view_frames`."""
+        ale = self.ale
+        state = self._state
+        if self._screen_current or state is None:
+            return ale.getScreenRGB()
+        parent = state[PARENT]
+        if parent is None:
+            if state is not self._root:
+                raise RuntimeError(
+                    "a state stepped from a state that was never snapshotted has no parent to "
+                    "draw its screen from: snapshot every state whose view is asked for"
+                )
+            screen = self._reset_screen
+        else:
+            ale.restoreState(parent[ALE_STATE])
+            a = self.actions[state[ACTION]]
+            for _ in range(self.frameskip):
+                ale.act(a)
+            self.view_frames += self.frameskip
+            screen = ale.getScreenRGB()
+            ale.restoreState(state[ALE_STATE])
+        self._screen_current = True
+        return screen
 
     def frame(self) -> np.ndarray:
         """The current screen, RGB."""

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from carrt.games.weights import GameWeights
 from carrt.planners.priors import ClonedPrior, FixedPrior
 from carrt.planners.rrt import RRT
 from carrt.planners.seeders import RolloutSeeder
+from carrt.state import N_ACTIONS
 
 
 def ca_rrt(
@@ -45,7 +47,9 @@ def ca_rrt_seed_only(
     seeder = RolloutSeeder(
         ClonedPrior(policy, smoothing, fallback), rollouts, rollout_steps, draw=rollout_prior
     )
-    return RRT(prior=FixedPrior(fallback), seeder=seeder, name=name, dedupe=dedupe)
+    # minigrid's 7 hand weights, or a game's (fitted to it by the loop, `rrt.fit_prior`)
+    fixed = FixedPrior(fallback) if len(fallback) == N_ACTIONS else GameWeights(fallback)
+    return RRT(prior=fixed, seeder=seeder, name=name, dedupe=dedupe)
 
 
 def ca_rrt_prior_only(

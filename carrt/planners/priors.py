@@ -23,13 +23,15 @@ from carrt.state import ACTION_NAMES, N_ACTIONS, State
 assert N_ACTIONS == 7  # LaplaceSmoothing.draw is unrolled over minigrid's seven actions
 
 
-def cumulative(weights: Sequence[float], name: str = "weights") -> list[float]:
-    """Cumulative weights, validated: seven finite non-negative numbers, not all zero."""
+def cumulative(
+    weights: Sequence[float], name: str = "weights", n_actions: int = N_ACTIONS
+) -> list[float]:
+    """Cumulative weights, validated: one finite non-negative number per action (minigrid's
+    seven, or a game's `n_actions`), not all zero."""
     weights = [float(w) for w in weights]
-    if len(weights) != N_ACTIONS:
-        raise ValueError(
-            f"{name} has {len(weights)} entries: it needs one per action {list(ACTION_NAMES)}"
-        )
+    if len(weights) != n_actions:
+        actions = list(ACTION_NAMES) if n_actions == N_ACTIONS else f"of the game's {n_actions}"
+        raise ValueError(f"{name} has {len(weights)} entries: it needs one per action {actions}")
     bad = [w for w in weights if not (w >= 0.0 and w < float("inf"))]
     if bad or sum(weights) <= 0.0:
         raise ValueError(f"{name}={weights} must be finite, non-negative and not all zero")
@@ -105,9 +107,9 @@ class PolicyPrior(Prior):
 class FixedPrior(Prior):
     """The same weights at every node: uniform (vanilla RRT) or hand-crafted (weighted RRT)."""
 
-    def __init__(self, weights: Sequence[float]):
+    def __init__(self, weights: Sequence[float], n_actions: int = N_ACTIONS):
         self.weights = [float(w) for w in weights]
-        self._cum = cumulative(weights)
+        self._cum = cumulative(weights, n_actions=n_actions)
         self._total = self._cum[-1]
 
     def cumulative(
@@ -132,11 +134,24 @@ class LaplaceSmoothing:
     family and 1e-3 on CascadingLockDoor (each env config names its rate).
     """
 
-    def __init__(self, alpha0: float = 0.1, rate: float = 1e-5, cutoff: float | None = 0.5):
+    def __init__(
+        self,
+        alpha0: float = 0.1,
+        rate: float = 1e-5,
+        cutoff: float | None = 0.5,
+        n_actions: int = N_ACTIONS,
+    ):
         if alpha0 < 0 or rate < 0:
             raise ValueError(f"alpha0={alpha0} and rate={rate} must be non-negative")
         self.alpha0, self.rate, self.cutoff = float(alpha0), float(rate), cutoff
-        self._weights, self._draw = _laplace(self.alpha0, self.rate, cutoff)
+        self.n_actions = int(n_actions)
+        self._weights, self._draw = _laplace(self.alpha0, self.rate, cutoff, self.n_actions)
+
+    def for_actions(self, n_actions: int) -> LaplaceSmoothing:
+        """The same schedule over `n_actions` actions (|A| in the formula: an Atari game's 18)."""
+        if n_actions == self.n_actions:
+            return self
+        return LaplaceSmoothing(self.alpha0, self.rate, self.cutoff, n_actions)
 
     def bind(self):
         """`action_weights` and `draw` as plain functions of their arguments, the schedule's
@@ -159,7 +174,7 @@ class LaplaceSmoothing:
         alpha = self.alpha(iteration)
         if self.cutoff is not None and alpha >= self.cutoff:
             return None
-        scale = 1.0 + alpha * N_ACTIONS
+        scale = 1.0 + alpha * self.n_actions
         return [(c + alpha * (k + 1)) / scale for k, c in enumerate(raw_cum)]
 
     def action_weights(
@@ -178,14 +193,14 @@ class LaplaceSmoothing:
         return self._draw(raw_cum, iteration, u)
 
 
-def _laplace(alpha0: float, rate: float, cutoff: float | None):
+def _laplace(alpha0: float, rate: float, cutoff: float | None, n_actions: int = N_ACTIONS):
     """`LaplaceSmoothing.action_weights` and `.draw` for these numbers, as closures."""
 
     def action_weights(raw_cum, iteration, actions):
         alpha = alpha0 + rate * iteration
         if cutoff is not None and alpha >= cutoff:
             return None
-        scale = 1.0 + alpha * N_ACTIONS
+        scale = 1.0 + alpha * n_actions
         return [
             ((raw_cum[a] - raw_cum[a - 1] if a else raw_cum[0]) + alpha) / scale for a in actions
         ]
@@ -211,11 +226,26 @@ def _laplace(alpha0: float, rate: float, cutoff: float | None):
             return 5
         return 6
 
-    return action_weights, draw
+    def draw_any(raw_cum, iteration, u):
+        # the same inversion over a game's actions (not unrolled: |A| is the game's)
+        alpha = alpha0 + rate * iteration
+        if cutoff is not None and alpha >= cutoff:
+            return None
+        v = u * (raw_cum[-1] + alpha * n_actions)
+        last = n_actions - 1
+        for k in range(last):
+            if raw_cum[k] + alpha * (k + 1) > v:
+                return k
+        return last
+
+    return action_weights, (draw if n_actions == N_ACTIONS else draw_any)
 
 
 class NoSmoothing:
     """The raw cloned probabilities throughout (for ablations)."""
+
+    def for_actions(self, n_actions: int) -> NoSmoothing:
+        return self  # it reads no action count
 
     def switch_at(self) -> float:
         return float("inf")
@@ -237,9 +267,11 @@ class _RunViews:
     by node, and of each view the run has met, kept by its signature; and how the views first
     met in the run came (from the policy's cache or its network)."""
 
-    def __init__(self, policy, signature):
+    def __init__(self, policy, signature, of_signature=None):
         self.policy = policy
         self.signature = signature  # the view's signature of a state of the run's map
+        # the probabilities of a signature's view (minigrid's: `policy.of_signature`)
+        self.of_signature = policy.of_signature if of_signature is None else of_signature
         self.by_node: dict[int, list[float]] = {}
         self.by_view: dict[bytes, list[float]] = {}
         self.unkept = 0  # look-ups for no node (a state of no tree): not kept in by_node
@@ -269,7 +301,7 @@ class _RunViews:
         if cum is None:  # a view the network has not seen: ask it
             self.misses += 1
             start = time.perf_counter()
-            probs = policy.of_signature(signature)
+            probs = self.of_signature(signature)
             self.inference_s += time.perf_counter() - start
             # the policy's probabilities lie on a grid (carrt.bc.inference.on_grid): their
             # sums are exact, so this cumulative and every draw from it are the same on
@@ -288,6 +320,18 @@ def _smoothing_functions(smoothing):
     or as its methods."""
     bind = getattr(smoothing, "bind", None)
     return bind() if bind is not None else (smoothing.action_weights, smoothing.draw)
+
+
+def _view_signer(game):
+    """A state's view, given the state, from a game of the contract: the game restored to it and
+    its `first_person_view()`, as bytes (the view is its own signature)."""
+    restore, view = game.restore, game.first_person_view
+
+    def signature(state) -> bytes:
+        restore(state)
+        return view().tobytes()
+
+    return signature
 
 
 class ClonedPrior(PolicyPrior):
@@ -311,15 +355,36 @@ class ClonedPrior(PolicyPrior):
     def __init__(self, policy, smoothing, fallback: Sequence[float]):
         self.policy = policy
         self.smoothing = smoothing
-        self.fallback = FixedPrior(fallback)
+        # one weight per action of the policy (minigrid's 7, an Atari policy's 18)
+        self.fallback = FixedPrior(fallback, n_actions=getattr(policy, "n_actions", N_ACTIONS))
         self._switch = smoothing.switch_at()
+        self._view_frames = None
 
     def start(self, problem: Problem) -> None:
-        # the view's signature given the state (no reading it back from the Simulator), as a
-        # function with the map's tables bound in (`FirstPersonView.signer`)
-        self._run = _RunViews(self.policy, problem.sim.fpv.signer())
+        game = problem.sim
+        fpv = getattr(game, "fpv", None)
+        if fpv is not None:
+            # the view's signature given the state (no reading it back from the Simulator), as
+            # a function with the map's tables bound in (`FirstPersonView.signer`)
+            self._run = _RunViews(self.policy, fpv.signer())
+        else:  # a game of the contract: its `first_person_view()`, the image as its signature
+            self._check_game(game)
+            self.smoothing = self.smoothing.for_actions(game.n_actions)
+            self._run = _RunViews(self.policy, _view_signer(game), self.policy.of_view)
+            self._view_frames = lambda: getattr(game, "view_frames", 0)
         for name, function in self._bind(self._run).items():
             setattr(self, name, function)
+
+    def _check_game(self, game) -> None:
+        """One line when the policy cannot guide this game: no view, or other actions."""
+        game.first_person_view()  # a game without one raises NoView, naming it
+        ours = getattr(self.policy, "n_actions", N_ACTIONS)
+        if ours != game.n_actions:
+            raise ValueError(
+                f"the cloned policy has {ours} actions and {getattr(game, 'env_id', 'the game')} "
+                f"has {game.n_actions}: clone one from a demonstration on this game (on "
+                "Montezuma: demo=montezuma bc=cnn_atari)"
+            )
 
     def _bind(self, run: _RunViews) -> dict:
         """This run's `action_weights`, `draw` and `draw_cloned`, over `run`'s tables."""
@@ -439,6 +504,8 @@ class ClonedPrior(PolicyPrior):
             "bc_view_cache_misses": self.misses,
             "bc_inference_s": round(self.inference_s, 4),
             "bc_switch_iteration": None if self._switch == float("inf") else self._switch,
+            # a game's frames spent drawing restored states' screens for their views
+            **({} if self._view_frames is None else {"bc_view_frames": self._view_frames()}),
         }
 
 

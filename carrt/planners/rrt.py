@@ -29,9 +29,9 @@ from carrt.planners.base import (
     check_budget,
     collector_paused,
 )
-from carrt.planners.priors import FixedPrior, Prior
+from carrt.planners.priors import ClonedPrior, FixedPrior, Prior
 from carrt.planners.samplers import BoxSampler, Sampler
-from carrt.planners.seeders import RootSeeder, Seeder
+from carrt.planners.seeders import DemonstrationSeeder, RolloutSeeder, RootSeeder, Seeder
 from carrt.planners.tree import NearestNeighbors, PositionIndex, Tree
 from carrt.sim import GameCrash
 from carrt.state import N_ACTIONS
@@ -91,12 +91,13 @@ class RRT:
     needs_position = True
 
     def games(self) -> tuple[str, ...]:
-        """The game kinds it runs on (carrt.games.contract): every game with a fixed prior and
-        the start alone; minigrid only with a demonstration or a cloned policy (their views
-        and demonstrations are minigrid's, for now)."""
-        fixed = type(self.prior) in (FixedPrior, GameWeights)
-        plain = fixed and type(self.seeder) is RootSeeder
-        return (MINIGRID, ATARI) if plain else (MINIGRID,)
+        """The game kinds it runs on (carrt.games.contract): every game with carrt's priors and
+        seeders (fixed weights or a cloned policy, which reads the game's
+        `first_person_view()`; the start, a demonstration or the policy's rollouts); minigrid
+        only with any other."""
+        prior = type(self.prior) in (FixedPrior, GameWeights) or isinstance(self.prior, ClonedPrior)
+        seeder = type(self.seeder) in (RootSeeder, DemonstrationSeeder, RolloutSeeder)
+        return (MINIGRID, ATARI) if prior and seeder else (MINIGRID,)
 
     @collector_paused
     def explore(

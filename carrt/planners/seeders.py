@@ -40,9 +40,11 @@ def seed_step(
     parent: int,
     action: int,
     monitor: Any = None,
+    cell: Any = position,
 ) -> tuple[int, bool]:
     """One seeding step: act, let the state join the tree under `parent` (once), record its
-    position at iteration 0. Returns the node to continue from and whether the game ended.
+    cell (`Problem.cell`; minigrid's: the position) at iteration 0. Returns the node to continue
+    from and whether the game ended.
 
     Planted bugs (`monitor`, Problem.monitor) found while seeding count at iteration 0; a step
     that crashes the game is recorded and changes nothing: seeding goes on from `parent`."""
@@ -55,7 +57,7 @@ def seed_step(
         return parent, False
     state = sim.snapshot()
     node = tree.add(state, parent, expandable=not terminal, action=action)
-    found.record(position(state), 0)
+    found.record(cell(state), 0)
     if node is not None and monitor is not None:
         monitor.check(state, 0, lambda: tree.path(node))
     return (tree.node_of[state] if node is None else node), terminal
@@ -64,7 +66,8 @@ def seed_step(
 class DemonstrationSeeder(Seeder):
     """HS-RRT (Chang et al. 2019): every state of a demonstration joins the tree.
 
-    The demonstration is replayed on its own instance. Replayed anywhere else its states would
+    The demonstration is replayed on its own instance (on an Atari game: each of its states is
+    the emulator state its actions reach from the reset, as gymnasium's `env.step` reaches it). Replayed anywhere else its states would
     be states of another map, so it refuses to run there.
     """
 
@@ -83,11 +86,21 @@ class DemonstrationSeeder(Seeder):
                 "demonstration's, or use a planner that generalizes (ca_rrt)"
             )
         sim = problem.sim
+        frameskip = getattr(sim, "frameskip", None)  # an Atari game's: the demo's must agree
+        if frameskip is not None and demo.env_kwargs.get("frameskip", frameskip) != frameskip:
+            raise ValueError(
+                f"HS-RRT replays its demonstration {demo.name or ''!s} with frameskip "
+                f"{demo.env_kwargs['frameskip']}, as it was recorded, but this run's "
+                f"env.frameskip is {frameskip}: set env.frameskip={demo.env_kwargs['frameskip']}"
+            )
         sim.restore(tree.states[0])
         parent, replayed = 0, 0
+        cell = problem.cell
         for action in demo.actions:
             replayed += 1
-            parent, terminal = seed_step(tree, sim, found, parent, action, problem.monitor)
+            parent, terminal = seed_step(
+                tree, sim, found, parent, action, problem.monitor, cell
+            )
             if terminal:
                 break
         return {"demo_steps": replayed}
@@ -140,12 +153,15 @@ class RolloutSeeder(Seeder):
         sim = problem.sim
         draw = self.prior.draw_cloned if self.draw == "cloned" else self.prior.draw
         root = tree.states[0]
+        cell = problem.cell
         for _ in range(self.rollouts):
             sim.restore(root)
             parent = 0
             for u in rng.random(self.steps).tolist():
                 action = draw(parent, tree.states[parent], 0, u)
-                parent, terminal = seed_step(tree, sim, found, parent, action, problem.monitor)
+                parent, terminal = seed_step(
+                    tree, sim, found, parent, action, problem.monitor, cell
+                )
                 if terminal:
                     break
         # the policy's cache and checkpoint; when or whether a loop switches is the loop's own
