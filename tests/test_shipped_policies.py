@@ -25,5 +25,6 @@ def test_every_seed_of_every_shipped_policy_ships(demo, bc, seed):
 
 def test_the_seeds_give_distinct_policies():
     weights = [entry["weights"] for entry in shipped_manifest().values()]
-    assert len(weights) == len(ship.SHIPPED_POLICIES) * len(ship.SHIPPED_SEEDS)
+    games = sum(len(seeds) for _, _, seeds in ship.SHIPPED_GAME_POLICIES)
+    assert len(weights) == len(ship.SHIPPED_POLICIES) * len(ship.SHIPPED_SEEDS) + games
     assert len(set(weights)) == len(weights)

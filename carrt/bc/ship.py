@@ -42,6 +42,9 @@ SHIPPED_POLICIES = (
 )
 # the training seeds (bc.seed) each of them ships for
 SHIPPED_SEEDS = (0, 1, 2, 3, 4)
+# (conf/demo/<name>, conf/bc/<name>, its seeds): the games' policies, each for the seeds its
+# results are reported over (Montezuma's Revenge, env=atari: the paper's network over frames)
+SHIPPED_GAME_POLICIES = (("montezuma", "cnn_atari", (0,)),)
 CONF = Path(__file__).resolve().parents[2] / "conf"
 
 
@@ -64,8 +67,9 @@ def recipe(demo: str, bc: str, seed: int | None = None) -> tuple[Any, dict[str, 
 def wanted() -> dict[str, tuple[str, str, Any, dict[str, Any]]]:
     """checkpoint name -> (demo name, bc name, demo, bc) for every shipped policy and seed."""
     out = {}
-    for demo_name, bc_name in SHIPPED_POLICIES:
-        for seed in SHIPPED_SEEDS:
+    every = [(d, b, SHIPPED_SEEDS) for d, b in SHIPPED_POLICIES] + list(SHIPPED_GAME_POLICIES)
+    for demo_name, bc_name, seeds in every:
+        for seed in seeds:
             demo, bc = recipe(demo_name, bc_name, seed)
             out[checkpoint_name(demo, bc)] = (demo_name, bc_name, demo, bc)
     return out

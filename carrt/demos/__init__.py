@@ -6,7 +6,9 @@
     save_demo(demo, "outputs/demos/mine")                 # a Minari dataset dir
 
 Shipped demonstrations are made by `python -m carrt.demos.make`; a person records one with
-`python -m carrt.record env=dual_hallway instance=N`.
+`python -m carrt.record env=dual_hallway instance=N`. An Atari game's (`montezuma`: scripted key
+presses through Montezuma's first room) stores the first-person view per step, the ALE action
+indices and the RAM: carrt.demos.atari describes that format.
 """
 
 from carrt.demos.base import Demonstration

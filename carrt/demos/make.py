@@ -51,13 +51,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     for name in names:
         env_id, instance, kwargs = SHIPPED[name]
-        if env_id.startswith("ALE/"):  # an Atari game's: scripted key presses
-            from carrt.demos.atari import MONTEZUMA, ENV_KWARGS, montezuma_demo
-
-            assert (env_id, kwargs) == (MONTEZUMA, ENV_KWARGS), name
-            demo = montezuma_demo(instance, name=name)
-        else:
-            demo = scripted_demo(env_id, instance, kwargs, name=name, noise=NOISE.get(name, 0.0))
+        # (an Atari game's: scripted key presses, carrt.demos.atari)
+        demo = scripted_demo(env_id, instance, kwargs, name=name, noise=NOISE.get(name, 0.0))
         path = save_demo(demo, args.out / name, overwrite=args.force)
         load_demo(str(path), env_id=env_id, instance=instance)  # it replays as stored
         reach = "" if env_id.startswith("ALE/") else f", {len(demo_positions(demo))} positions"

@@ -365,6 +365,16 @@ def scripted_demo(
     played with a person's hesitations (`_hesitate`, drawn from `noise_seed`)."""
     if not 0.0 <= noise <= 1.0:
         raise ValueError(f"noise={noise!r} is not valid: it must be in [0, 1]")
+    if str(env_id).startswith("ALE/"):  # an Atari game: scripted key presses (carrt.demos.atari)
+        from carrt.demos.atari import ENV_KWARGS, MONTEZUMA, montezuma_demo
+
+        if env_id != MONTEZUMA or noise or (env_kwargs and dict(env_kwargs) != ENV_KWARGS):
+            raise ValueError(
+                f"the scripted tester plays {MONTEZUMA} with env kwargs {ENV_KWARGS} and no "
+                f"noise, not {env_id} with {env_kwargs} and noise {noise}: record a "
+                "demonstration of another game in the browser recorder"
+            )
+        return montezuma_demo(instance, name=name or "montezuma")
     env_kwargs = dict(env_kwargs or {})
     sim = Simulator.make(env_id, instance, **env_kwargs)
     kind = type(sim.env).__name__

@@ -156,7 +156,10 @@ def _record_episode(demo: Demonstration) -> dict[str, Any]:
 
 
 def _describe(demo: Demonstration) -> dict[str, Any]:
-    if demo.source == "scripted":
+    if demo.source == "scripted" and _is_atari(demo.env_id):
+        who = "scripted key presses (carrt.demos.atari.SCRIPT) of the scripted tester, not a person"
+        author, algorithm = "carrt scripted tester", "carrt.demos.atari"
+    elif demo.source == "scripted":
         who = "the scripted tester (carrt.demos.scripted), not a person"
         author, algorithm = "carrt scripted tester", "carrt.demos.scripted"
     else:
@@ -278,6 +281,8 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
             )
             dataset.storage.update_metadata({"carrt": carrt_meta})
         built = tmp / dataset_id
+        if atari:  # frames: Minari writes them uncompressed (or as lossy JPEG), h5py reads gzip
+            _gzip_hdf5(built / DATA_SUBDIR / MAIN_FILE)
         if path.exists():  # overwrite=True: swap, putting the old one back if that fails
             old = tmp / ".replaced"
             os.rename(path, old)
@@ -291,6 +296,39 @@ def save_demo(demo: Demonstration, path: str | os.PathLike, overwrite: bool = Fa
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return path
+
+
+def _gzip_hdf5(file: Path) -> None:
+    """Rewrite an HDF5 file with every dataset gzip-compressed, the same groups, data and
+    attributes: h5py (and so Minari) reads it as it read the original."""
+    import h5py
+
+    packed = file.with_name(file.name + ".gz.tmp")
+
+    def copy(src, dst) -> None:
+        dst.attrs.update(dict(src.attrs))
+        for key, item in src.items():
+            if isinstance(item, h5py.Group):
+                copy(item, dst.create_group(key))
+            elif item.shape == ():
+                dst.create_dataset(key, data=item[()])
+                dst[key].attrs.update(dict(item.attrs))
+            else:
+                dst.create_dataset(
+                    key,
+                    data=item[()],
+                    dtype=item.dtype,
+                    maxshape=item.maxshape,
+                    chunks=True,
+                    compression="gzip",
+                    compression_opts=9,
+                    shuffle=True,
+                )
+                dst[key].attrs.update(dict(item.attrs))
+
+    with h5py.File(file, "r") as src, h5py.File(packed, "w") as dst:
+        copy(src, dst)
+    os.replace(packed, file)
 
 
 # -- loading --------------------------------------------------------------------------------------

@@ -356,7 +356,15 @@ class ClonedPrior(PolicyPrior):
         self.policy = policy
         self.smoothing = smoothing
         # one weight per action of the policy (minigrid's 7, an Atari policy's 18)
-        self.fallback = FixedPrior(fallback, n_actions=getattr(policy, "n_actions", N_ACTIONS))
+        n = getattr(policy, "n_actions", N_ACTIONS)
+        if n == N_ACTIONS and len(fallback) != n and len(fallback) > 0:
+            raise ValueError(
+                f"the cloned policy has {n} actions and the hand weights (weights.per_action) "
+                f"{len(fallback)}: give one weight per action, or, on a game of other actions, "
+                "clone a policy from a demonstration on it (on Montezuma: demo=montezuma "
+                "bc=cnn_atari)"
+            )
+        self.fallback = FixedPrior(fallback, n_actions=n)
         self._switch = smoothing.switch_at()
         self._view_frames = None
 

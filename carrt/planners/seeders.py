@@ -67,8 +67,9 @@ class DemonstrationSeeder(Seeder):
     """HS-RRT (Chang et al. 2019): every state of a demonstration joins the tree.
 
     The demonstration is replayed on its own instance (on an Atari game: each of its states is
-    the emulator state its actions reach from the reset, as gymnasium's `env.step` reaches it). Replayed anywhere else its states would
-    be states of another map, so it refuses to run there.
+    the emulator state its actions reach from the reset, as gymnasium's `env.step` reaches
+    it). Replayed anywhere else its states would be states of another map, so it refuses to
+    run there.
     """
 
     def __init__(self, demo: Demonstration):
@@ -98,9 +99,7 @@ class DemonstrationSeeder(Seeder):
         cell = problem.cell
         for action in demo.actions:
             replayed += 1
-            parent, terminal = seed_step(
-                tree, sim, found, parent, action, problem.monitor, cell
-            )
+            parent, terminal = seed_step(tree, sim, found, parent, action, problem.monitor, cell)
             if terminal:
                 break
         return {"demo_steps": replayed}
