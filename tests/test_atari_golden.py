@@ -4,7 +4,8 @@ results: rewrite them on purpose with `python tests/test_atari_golden.py`, and s
 commit.
 
 Each run is short (the emulator costs about a hundred times a minigrid step): every planner that
-runs on Atari, on each game carrt knows the RAM of, with each cell kind.
+runs on Atari, on each game carrt knows the RAM of, with each cell kind; CA-RRT and HS-RRT with
+the shipped Montezuma demonstration (and CA-RRT with its shipped policy).
 """
 
 from __future__ import annotations
@@ -30,7 +31,17 @@ SAMPLE = (
     ("weighted_rrt", "PrivateEye", "room", 0),
     ("rrt", "Pitfall", "downscaled", 0),
     ("rrt", "Freeway", "downscaled", 0),
+    # the demonstration's planners, with the shipped Montezuma demonstration and its policy
+    ("ca_rrt", "MontezumaRevenge", "montezuma", 0),
+    ("hs_rrt", "MontezumaRevenge", "montezuma", 0),
 )
+# what each planner needs beside the game: hand weights over the 18 actions, and the
+# demonstration and its cloned policy
+NEEDS = {
+    "weighted_rrt": ["weights=atari"],
+    "ca_rrt": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
+    "hs_rrt": ["weights=atari", "demo=montezuma"],
+}
 
 
 def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
@@ -47,7 +58,7 @@ def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
         f"seed={seed}",
         f"budget={BUDGET}",
         "progress=false",
-    ] + (["weights=atari"] if planner == "weighted_rrt" else [])
+    ] + NEEDS.get(planner, [])
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides)
     problem, result, _ = explore(cfg)
