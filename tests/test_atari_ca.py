@@ -192,9 +192,13 @@ def test_found_cells_replay_through_gymnasium(tmp_path, capsys):
     ],
 )
 def test_a_policy_or_demo_the_game_cannot_take_is_one_line(tmp_path, overrides, words):
-    with pytest.raises(ValueError) as e:
+    from hydra.errors import InstantiationException
+
+    from carrt.run import root_message
+
+    with pytest.raises((ValueError, InstantiationException)) as e:
         run(cfg("budget=20", *overrides), tmp_path / "run")
-    message = str(e.value)
+    message = root_message(e.value)  # what the command line prints
     assert "\n" not in message and all(w in message for w in words), message
     assert not (tmp_path / "run").exists()
 
