@@ -5,7 +5,8 @@ commit.
 
 Each run is short (the emulator costs about a hundred times a minigrid step): every planner that
 runs on Atari, on each game carrt knows the RAM of, with each cell kind, and Go-Explore (carrt's
-variant and the presets) on the cells of their kinds.
+variant and the presets) on the cells of their kinds; CA-RRT and HS-RRT with the shipped
+Montezuma demonstration (and CA-RRT with its shipped policy).
 """
 
 from __future__ import annotations
@@ -23,8 +24,6 @@ BUDGET = 300
 # Go-Explore's explorations are 100 steps each, drawn 100 cells a batch: a longer run, so that
 # its archive grows past the first few explorations
 BUDGETS = {"go_explore": 2000, "go_explore_ref_montezuma": 2000, "go_explore_ref_downscaled": 2000}
-# the planners that draw from hand weights: the ALE's 18 (conf/weights/atari.yaml)
-HAND_WEIGHTS = ("weighted_rrt", "go_explore")
 # (planner, game, cell, seed)
 SAMPLE = (
     ("rrt", "MontezumaRevenge", "montezuma", 0),
@@ -40,7 +39,19 @@ SAMPLE = (
     ("go_explore_ref_montezuma", "MontezumaRevenge", "montezuma", 0),
     ("go_explore_ref_montezuma", "MontezumaRevenge", "montezuma", 1),
     ("go_explore_ref_downscaled", "Pitfall", "downscaled", 0),
+    # the demonstration's planners, with the shipped Montezuma demonstration and its policy
+    ("ca_rrt", "MontezumaRevenge", "montezuma", 0),
+    ("hs_rrt", "MontezumaRevenge", "montezuma", 0),
 )
+# what each planner needs beside the game: hand weights over the ALE's 18 actions
+# (conf/weights/atari.yaml), and the
+# demonstration and its cloned policy
+NEEDS = {
+    "weighted_rrt": ["weights=atari"],
+    "go_explore": ["weights=atari"],
+    "ca_rrt": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
+    "hs_rrt": ["weights=atari", "demo=montezuma"],
+}
 
 
 def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
@@ -57,7 +68,7 @@ def outcome(planner: str, game: str, cell: str, seed: int) -> dict[str, Any]:
         f"seed={seed}",
         f"budget={BUDGETS.get(planner, BUDGET)}",
         "progress=false",
-    ] + (["weights=atari"] if planner in HAND_WEIGHTS else [])
+    ] + NEEDS.get(planner, [])
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(config_name="config", overrides=overrides)
     problem, result, _ = explore(cfg)

@@ -26,7 +26,17 @@ episode has:
 The episode is played through `carrt.games.atari.AtariGame`, on ALE's own interface, as a
 planner plays the game; `verify_replay` plays the same actions through
 `gym.make(env_id, **env_kwargs)` reset with the instance, with `env.step`, and names the first
-step whose RAM, screen, view, position, lives, reward or ending differs.
+step whose RAM, screen, view, position, lives, reward or ending differs. The browser recorder
+(carrt.recorder) and the scripted tester write this one format.
+
+**The shipped Montezuma demonstration** (`montezuma_demo`, carrt/demos/data/montezuma) is
+scripted key presses: `SCRIPT`, a fixed list of (action, times held) worked out by hand against
+the RAM's player position, through the first room the way a player takes it: down the middle
+ladder, a jump onto the rope and from it onto the right ledge, down the right ladder, past the
+skull along the floor, up the left ladder to the key; back the same way (the skull jumped
+again), up the middle ladder, a jump over the gap to the left floor, through the left door
+(which the key opens) and into room 0. No life is lost; `montezuma_demo` checks each of these
+milestones on the play and refuses a script that misses one.
 """
 
 from __future__ import annotations
@@ -40,13 +50,17 @@ from gymnasium import spaces
 from carrt.demos.base import Demonstration
 
 # gymnasium's keywords of an ALE/<Game>-v5 env, as carrt plays Atari (carrt/games/conf/env/
-# atari.yaml's defaults)
+# atari.yaml's defaults): every demonstration names these; ALE's frame limit only where it is not
+# ALE/<Game>-v5's own (`MAX_FRAMES`), so that a recorded Montezuma demonstration and the shipped
+# one have the same kwargs (a cloned policy's checkpoint is named by them, carrt.bc.checkpoint)
 ENV_KWARGS: dict[str, Any] = {
     "frameskip": 4,
     "repeat_action_probability": 0.0,
     "full_action_space": True,
-    "max_num_frames_per_episode": 108000,
 }
+MAX_FRAMES = 108000
+KWARGS = (*ENV_KWARGS, "max_num_frames_per_episode")
+MONTEZUMA = "ALE/MontezumaRevenge-v5"
 VIEW_SHAPE = (56, 56, 3)
 RAM_SIZE = 128
 DIGEST_SIZE = 16
@@ -57,6 +71,48 @@ OBSERVATIONS = (
 )
 
 
+# The Montezuma script: (action, times held, what it does). RAM x and y are the player's
+# (x grows rightwards, y upwards: 235 the top floor, 192 the ledges, 148 the bottom floor).
+SCRIPT: tuple[tuple[str, int, str], ...] = (
+    ("NOOP", 1, "the game starts: the player on the top platform, x 77 y 235"),
+    ("DOWN", 8, "down the middle ladder onto the conveyor ledge (y 192)"),
+    ("RIGHT", 10, "right along the conveyor to its edge"),
+    ("RIGHTFIRE", 1, "jump right onto the rope (x 109)"),
+    ("NOOP", 8, "land on the rope"),
+    ("RIGHTFIRE", 1, "jump right off the rope onto the right ledge"),
+    ("NOOP", 12, "land (x 131, y 192)"),
+    ("DOWN", 20, "down the right ladder to the bottom floor (x 133, y 148)"),
+    ("LEFT", 8, "left along the floor toward the skull"),
+    ("LEFTFIRE", 1, "jump over the skull"),
+    ("LEFT", 20, "on to the left ladder's foot (x 20)"),
+    ("UP", 20, "up the left ladder to the key's ledge (y 192)"),
+    ("LEFT", 2, "under the key"),
+    ("FIRE", 1, "jump for the key: it is in the inventory (score 100)"),
+    ("NOOP", 12, "land"),
+    ("RIGHT", 3, "back to the left ladder"),
+    ("DOWN", 20, "down to the bottom floor"),
+    ("NOOP", 45, "wait for the skull to come back within a jump"),
+    ("RIGHT", 13, "right toward the skull"),
+    ("RIGHTFIRE", 1, "jump over the skull"),
+    ("RIGHT", 15, "on to the right ladder's foot (x 133)"),
+    ("UP", 20, "up the right ladder to the right ledge"),
+    ("LEFT", 2, "to the ledge's edge"),
+    ("LEFTFIRE", 1, "jump left onto the rope"),
+    ("NOOP", 12, "hang on"),
+    ("LEFTFIRE", 1, "jump left off the rope onto the conveyor"),
+    ("NOOP", 12, "land (x 75)"),
+    ("UP", 15, "up the middle ladder to the top platform (x 77, y 235)"),
+    ("LEFT", 2, "to the platform's left edge"),
+    ("LEFTFIRE", 1, "jump the gap onto the left floor"),
+    ("NOOP", 10, "land (x 50)"),
+    ("LEFT", 13, "left: the key opens the left door (score 400), then into room 0"),
+)
+
+
+class ScriptError(RuntimeError):
+    """The scripted play missed a milestone."""
+
+
 def is_atari(env_id: str) -> bool:
     """Whether `env_id` names an ALE game (gymnasium's ALE/<Game>-v5)."""
     return str(env_id).startswith("ALE/")
@@ -64,22 +120,24 @@ def is_atari(env_id: str) -> bool:
 
 def env_kwargs_of(env: dict[str, Any]) -> dict[str, Any]:
     """gymnasium's keywords for an `env=atari` config (carrt/games/conf/env/atari.yaml)."""
-    return {
+    kwargs = {
         "frameskip": int(env["frameskip"]),
         "repeat_action_probability": float(env["repeat_action_probability"]),
         "full_action_space": bool(env["full_action_space"]),
-        "max_num_frames_per_episode": int(env["max_frames_per_episode"]),
     }
+    if int(env["max_frames_per_episode"]) != MAX_FRAMES:
+        kwargs["max_num_frames_per_episode"] = int(env["max_frames_per_episode"])
+    return kwargs
 
 
 def _kwargs(demo: Demonstration) -> dict[str, Any]:
-    unknown = sorted(set(demo.env_kwargs) - set(ENV_KWARGS))
+    unknown = sorted(set(demo.env_kwargs) - set(KWARGS))
     if unknown:
         raise ValueError(
             f"env_kwargs {unknown} of {demo.env_id} are not valid for an Atari demonstration: "
-            f"it takes {', '.join(ENV_KWARGS)}"
+            f"it takes {', '.join(KWARGS)}"
         )
-    return {**ENV_KWARGS, **dict(demo.env_kwargs)}
+    return {**ENV_KWARGS, "max_num_frames_per_episode": MAX_FRAMES, **dict(demo.env_kwargs)}
 
 
 def check_recordable(env_id: str) -> None:
@@ -107,7 +165,7 @@ def make_game(env_id: str, instance: int, env_kwargs: dict[str, Any], cell: Any 
         name, _ = rom_of(env_id)
         kind = GAMES.get(name, GameSpec(name)).default_cell
         cell = CellSpec(kind, kind)
-    kwargs = {**ENV_KWARGS, **env_kwargs}
+    kwargs = {**ENV_KWARGS, "max_num_frames_per_episode": MAX_FRAMES, **env_kwargs}
     return AtariGame(
         env_id,
         cell,
@@ -282,3 +340,79 @@ def verify_replay(demo: Demonstration, stored: dict[str, np.ndarray]) -> str | N
     if problem is None:
         return None
     return f"{'at the start' if step == 0 else f'after step {step}'}: {problem}"
+
+
+# -- what a cloned policy learns from -------------------------------------------------------------
+
+
+def replay(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
+    """(views, rams) of every step through carrt's `AtariGame`: len(actions) + 1 of each."""
+    game = make_game(demo.env_id, demo.instance, _kwargs(demo))
+    views, rams = [game.first_person_view()], [game.ale.getRAM().copy()]
+    for step, action in enumerate(demo.actions):
+        if not 0 <= int(action) < game.n_actions:
+            raise ValueError(
+                f"action {action!r} at step {step} is not valid: valid actions are "
+                f"0..{game.n_actions - 1} ({demo.env_id}'s)"
+            )
+        game.step(int(action))
+        views.append(game.first_person_view())
+        rams.append(game.ale.getRAM().copy())
+    return np.stack(views).astype(np.uint8), np.stack(rams).astype(np.uint8)
+
+
+def replay_views(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
+    """(views, actions): the first-person view the player saw before each action."""
+    if not demo.actions:
+        raise ValueError(f"demonstration {demo.name or demo.env_id!r} has no actions to clone")
+    views, _ = replay(demo)
+    return views[:-1], np.asarray(demo.actions, dtype=np.int64)
+
+
+# -- the scripted demonstration -------------------------------------------------------------------
+
+
+def montezuma_demo(instance: int, name: str = "montezuma") -> Demonstration:
+    """The scripted Montezuma demonstration (`SCRIPT`) on ALE seed `instance`, its milestones
+    checked: the key picked up, then the left door opened, then room 0 entered, no life lost."""
+    demo = Demonstration(
+        env_id=MONTEZUMA,
+        instance=int(instance),
+        actions=(),
+        source="scripted",
+        env_kwargs=dict(ENV_KWARGS),
+        name=name,
+    )
+    game = make_game(demo.env_id, demo.instance, _kwargs(demo))
+    index = {n: i for i, n in enumerate(game.action_names)}
+    spec = game.spec
+    actions: list[int] = []
+    lives = game.ale.lives()
+    key_at = door_at = room_at = None
+    for action, times, _ in SCRIPT:
+        for _ in range(times):
+            game.step(index[action])
+            actions.append(index[action])
+            ram = game.ale.getRAM()
+            score = game.snapshot()[4]
+            if game.ale.lives() < lives or ram[spec.death] != 0:
+                raise ScriptError(f"the Montezuma script loses a life at step {len(actions)}")
+            if key_at is None and score >= 100:
+                key_at = len(actions)
+            if door_at is None and score >= 400:
+                door_at = len(actions)
+            if room_at is None and int(ram[spec.room]) != 1:
+                room_at = len(actions)
+    if key_at is None or door_at is None or room_at is None or not key_at < door_at <= room_at:
+        raise ScriptError(
+            f"the Montezuma script misses a milestone: key at step {key_at}, door at step "
+            f"{door_at}, another room at step {room_at}"
+        )
+    return Demonstration(
+        env_id=MONTEZUMA,
+        instance=int(instance),
+        actions=tuple(actions),
+        source="scripted",
+        env_kwargs=dict(ENV_KWARGS),
+        name=name,
+    )
