@@ -20,10 +20,11 @@
 # iterations of each pair listed below and prints the CPU time per iteration (here, while other
 # sweeps held the 2 cores, load average about 18): ALE's own 4 frames 0.436 ms; the RRTs
 # 0.577-0.927 ms, 0.696 on average. At that cost a pair is 10 seeds x 40,000 iterations x 0.696 ms
-# = 278 CPU s, 2.3 minutes on 2 cores: the 6 pairs of today's two planners 13.9 minutes, the 22
-# pairs 51 minutes, the rest of the hour for planners that cost more per iteration (CA-RRT asks
+# = 278 CPU s, 2.3 minutes on 2 cores: the 6 pairs of the two RRTs 13.9 minutes (that measure
+# predates Go-Explore on Atari, whose 6 pairs join them below: at the RRTs' cost, 28 minutes for
+# the 12), the 22 pairs 51 minutes, the rest of the hour for planners that cost more per iteration (CA-RRT asks
 # its network). 10 seeds rather than fewer at a larger budget, so that the 5th and 95th
-# percentiles and the paired CIs rest on 10 runs. SCALE=smoke's 24 runs of 1,000 iterations:
+# percentiles and the paired CIs rest on 10 runs. SCALE=smoke's 48 runs of 1,000 iterations:
 # README, "Real games", has their time.
 #
 # Adding a planner once it runs on Atari: its name on the planner line below. A planner that
@@ -45,4 +46,4 @@ hydra:
     params:
       +atari_game: montezuma,venture,private_eye
       seed: range(10)
-      planner: rrt,weighted_rrt
+      planner: rrt,weighted_rrt,go_explore,go_explore_ref_montezuma
