@@ -236,14 +236,22 @@ def test_a_dataset_that_does_not_replay_through_gymnasium_is_refused(montezuma, 
         load_demo(str(path))
 
 
-def test_behaviour_cloning_refuses_an_atari_demonstration_in_one_line(montezuma):
-    """What the page's train and run commands meet today: a line naming the game and why."""
+def test_a_recorded_atari_demonstration_is_what_behaviour_cloning_reads(montezuma, tmp_path):
+    """The page's train command learns from the recorded views themselves: carrt.bc's views of
+    the demonstration are the dataset's observations before each action, and the commands name
+    the network over frames and the Atari weights."""
+    import h5py
+
     from carrt.bc.dataset import replay_views
 
-    demo = montezuma.demonstration([0, 3], name="mine")
-    with pytest.raises(ValueError, match="minigrid demonstrations only") as e:
-        replay_views(demo)
-    assert MONTEZUMA in str(e.value) and "\n" not in str(e.value)
+    saved = montezuma.save([0, 3, 3, 5], "mine", tmp_path)
+    demo = load_demo(str(saved.path), verify=True)
+    views, actions = replay_views(demo)
+    with h5py.File(saved.path / "data" / "main_data.hdf5") as f:
+        stored = f["episode_0/observations"][()]
+    assert np.array_equal(views, stored[:-1]) and list(actions) == [0, 3, 3, 5]
+    assert "bc=cnn_atari" in saved.commands["train"]
+    assert all(o in saved.commands["run"] for o in ("bc=cnn_atari", "weights=atari", "env=atari"))
 
 
 def _datasets(f) -> list[str]:

@@ -361,6 +361,12 @@ class AtariGame:
         ("held key", "repeats its action, one step (4 frames) a repeat"),
     )
 
+    # what the train and run commands add for an Atari demonstration: the cloned network over
+    # frames (conf/bc/cnn_atari.yaml, 18 outputs) and the hand weights over the 18 actions
+    # (CA-RRT's fallback, conf/weights/atari.yaml)
+    train_overrides = ("bc=cnn_atari",)
+    run_extra = ("bc=cnn_atari", "weights=atari")
+
     def __init__(self, setup: dict[str, Any]):
         from carrt.demos.atari import check_recordable, make_game
         from carrt.games.cells import CellSpec
@@ -517,13 +523,7 @@ class AtariGame:
         """The Minari dataset `<demos_dir>/<label>-<digest>` (carrt.demos.atari), named by its
         content as minigrid's are, then loaded back, which replays it through gymnasium's
         `env.step` and compares its RAM, screens, views, positions, lives, rewards and end."""
-        saved = save_named(self, actions, label, demos_dir, "gymnasium's env.step")
-        # what the commands do with it today (carrt.bc.dataset refuses it, in one line)
-        caveat = (
-            ". carrt's behaviour cloning learns from minigrid demonstrations only so far: the "
-            "train and run commands below refuse this one, in one line, until it takes Atari's"
-        )
-        return Saved(saved.path, saved.commands, saved.note + caveat)
+        return save_named(self, actions, label, demos_dir, "gymnasium's env.step")
 
 
 def save_named(game: Any, actions: Sequence[int], label: str, demos_dir: Path, by: str) -> Saved:
@@ -552,9 +552,16 @@ def save_named(game: Any, actions: Sequence[int], label: str, demos_dir: Path, b
             f"recording's {len(demo.actions)}): move it away and finish again"
         )
     overrides = demo_overrides(path, game.env_id, game.instance)
-    run = " ".join(["python -m carrt.run planner=ca_rrt", *game.setup.get("run_overrides", [])])
+    run = " ".join(
+        [
+            "python -m carrt.run planner=ca_rrt",
+            *game.setup.get("run_overrides", []),
+            *getattr(game, "run_extra", ()),
+        ]
+    )
+    train = " ".join(["python -m carrt.train", *getattr(game, "train_overrides", ())])
     commands = {
-        "train": f"python -m carrt.train {overrides}",
+        "train": f"{train} {overrides}",
         "run": f"{run} {overrides}",
     }
     return Saved(path, commands, f"{note}; it replays exactly through {by} ({len(actions)} steps)")
