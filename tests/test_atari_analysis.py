@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from carrt import records
 from carrt.analysis import games, report, summary, tables
@@ -369,17 +370,20 @@ def test_the_atari_experiment_sweeps_through_the_launcher(tmp_path):
     the same command again runs nothing."""
     command = [sys.executable, "-m", "carrt.paper_sweeps", "atari", "seed=range(2)", "budget=40"]
     command += ["scale=atari-test", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}/runs"]
+    params = yaml.safe_load((ROOT / "experiments/figure/atari.yaml").read_text())["hydra"]
+    planners = set(params["sweeper"]["params"]["planner"].split(","))
+    jobs = 3 * len(planners) * 2  # games x planners x seeds
     proc = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert " 12 ran, 0 failed" in proc.stdout, proc.stdout[-2000:]
+    assert f" {jobs} ran, 0 failed" in proc.stdout, proc.stdout[-2000:]
     dirs = sorted(
         p.parent.relative_to(tmp_path / "runs") for p in tmp_path.glob("runs/**/run.json")
     )
     games_run = {d.parts[0] for d in dirs}
-    assert games_run == {"MontezumaRevenge", "Venture", "PrivateEye"} and len(dirs) == 12
+    assert games_run == {"MontezumaRevenge", "Venture", "PrivateEye"} and len(dirs) == jobs
     agg = tables.aggregate([tmp_path / "runs"])
     s = agg.game_summary[agg.game_summary["share"] == 1]
-    assert set(s["planner"]) == {"rrt", "weighted_rrt"} and (s["frames"] == 160).all()
+    assert set(s["planner"]) == planners >= {"rrt", "weighted_rrt"} and (s["frames"] == 160).all()
     assert (s["runs"] == 2).all() and (s["rooms_p50"] >= 1).all() and (s["cells_p50"] >= 1).all()
     assert set(s["cell"]) == {"montezuma", "room"}
     summary.write(agg, tmp_path / "agg")
