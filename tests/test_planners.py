@@ -363,14 +363,17 @@ def test_without_ground_truth_planners_never_saturate():
     ids=["six", "eight", "empty", "negative", "all-zero", "nan", "inf"],
 )
 def test_fixed_prior_rejects_bad_weights(weights):
-    for build in (FixedPrior, lambda w: GoExplore(weights=w)):
+    # Go-Explore takes weights of another length as a game's (weights=atari, the ALE's 18) and
+    # refuses them when it meets minigrid's 7 actions
+    dual = Problem.make("CARRT/DualHallway-v0", 0, ground_truth=None).sim
+    for build in (FixedPrior, lambda w: GoExplore(weights=w).check_game(dual)):
         with pytest.raises(ValueError, match="weights") as info:
             build(weights)
         message = str(info.value)
         if len(weights) == 7:
             assert str([float(w) for w in weights]) in message
-        else:
-            assert str(len(weights)) in message
+        else:  # the count, or the (empty) weights themselves
+            assert str(len(weights)) in message or f"weights={weights}" in message
 
 
 def test_fixed_prior_cumulative():
