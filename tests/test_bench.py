@@ -3,7 +3,13 @@ the same runs (it raises if a round's records differ from the first's)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import yaml
+
 from carrt.bench import _planner_configs, bench_planners
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_the_planners_section_repeats_its_rounds_and_prints_every_planner(capsys):
@@ -21,9 +27,12 @@ def test_the_atari_sweep_section_prints_every_game_and_planner_and_the_total(cap
 
     bench_atari_sweep(iterations=20)
     out = capsys.readouterr().out
+    sweep = yaml.safe_load((ROOT / "experiments/figure/atari.yaml").read_text())
+    planners = sweep["hydra"]["sweeper"]["params"]["planner"].split(",")
     for game in ("MontezumaRevenge", "Venture", "PrivateEye"):
-        for planner in ("rrt", "weighted_rrt"):
+        for planner in planners:
             assert f"  {game} {planner} " in out, out
-    assert out.count("x ALE's 4 frames") == 6
-    assert "the sweep: 6 (game, planner) pairs x 10 seeds x 40000 iterations:" in out
+    pairs = 3 * len(planners)
+    assert out.count("x ALE's 4 frames") == pairs
+    assert f"the sweep: {pairs} (game, planner) pairs x 10 seeds x 40000 iterations:" in out
     assert "an hour holds" in out

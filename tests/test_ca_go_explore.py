@@ -5,6 +5,7 @@ replay from the start; bad settings are refused by name."""
 
 from __future__ import annotations
 
+import re
 import tempfile
 from pathlib import Path
 
@@ -63,15 +64,23 @@ class SurePolicy:
         return list(self.probs)
 
 
+def on_minigrid(value):
+    """A setting as minigrid resolves it: `${carrt.on_game:<minigrid's>,<a game's>}` (carrt/
+    schema.py) is its first value; ca_go_explore runs on minigrid only, so it holds that one."""
+    found = re.fullmatch(r"\$\{carrt\.on_game:([^,]+),[^}]+\}", str(value))
+    return yaml.safe_load(found.group(1)) if found else value
+
+
 def test_its_go_explore_settings_are_go_explores():
     mine = yaml.safe_load((CONF / "planner" / "ca_go_explore.yaml").read_text())
     theirs = yaml.safe_load((CONF / "planner" / "go_explore.yaml").read_text())
     shared = set(theirs) - {"defaults", "_target_", "name", "weights"}
     assert shared <= set(mine)
-    assert {k: mine[k] for k in shared} == {k: theirs[k] for k in shared}
+    assert {k: mine[k] for k in shared} == {k: on_minigrid(theirs[k]) for k in shared}
     built = planner()
     assert isinstance(built, GoExplore) and isinstance(built.prior, ClonedPrior)
-    assert built.name == "ca_go_explore" and built.explore_steps == theirs["explore_steps"]
+    assert built.name == "ca_go_explore"
+    assert built.explore_steps == on_minigrid(theirs["explore_steps"]) == 8
 
 
 def test_the_rollouts_are_in_the_archive_before_the_first_iteration():
