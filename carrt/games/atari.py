@@ -178,21 +178,6 @@ def rom_of(env_id: str) -> tuple[str, str]:
     return env_id.removeprefix("ALE/").removesuffix("-v5"), spec.kwargs["game"]
 
 
-def view_window(spec: GameSpec, ram: np.ndarray | bytes, screen: np.ndarray) -> np.ndarray:
-    """The first-person view of a game's state from its RAM and its screen (RGB): the screen's
-    VIEW x VIEW window centred on the player, black past the screen's edge. The player is found
-    from RAM: on Montezuma its sprite's middle stands at screen row 323 - y and column x + 4
-    (`GameSpec.extra["view"]`; measured against its face pixels, colour 228 in red, which
-    Go-Explore finds it by). A demonstration's stored observations are this, of gymnasium's
-    `env.step` (carrt.demos.atari)."""
-    row0, col0 = spec.extra["view"]
-    row, col = row0 - int(ram[spec.y]), int(ram[spec.x]) + col0
-    half = VIEW // 2
-    padded = np.zeros((screen.shape[0] + VIEW, screen.shape[1] + VIEW, 3), dtype=np.uint8)
-    padded[half : half + screen.shape[0], half : half + screen.shape[1]] = screen
-    return padded[row : row + VIEW, col : col + VIEW].copy()
-
-
 class Snapshot(tuple):
     """A state: (x, y, key, cell, score, lives, dying, ale_state, parent, action). Two snapshots
     are equal when their keys are (the module's docstring: what is kept)."""
@@ -488,8 +473,12 @@ def has_view(spec: GameSpec) -> bool:
 
 def view_window(spec: GameSpec, ram: np.ndarray | bytes, frame: np.ndarray) -> np.ndarray:
     """The first-person view of a screen `frame` (RGB) whose RAM is `ram`
-    (`AtariGame.first_person_view`): of any emulator, so that a replay through gymnasium's env
-    computes it as a run does."""
+    (`AtariGame.first_person_view`): the screen's VIEW x VIEW window centred on the player, black
+    past the screen's edge, of any emulator, so that a replay through gymnasium's env computes it
+    as a run does (a demonstration's stored observations are this, carrt.demos.atari). The player
+    is found from RAM: on Montezuma its sprite's middle stands at screen row 323 - y and column
+    x + 4 (`GameSpec.extra["view"]`; measured against its face pixels, colour 228 in red, which
+    Go-Explore finds it by)."""
     view = spec.extra.get("view")
     if view is None:
         games = [g.name for g in GAMES.values() if has_view(g)]
