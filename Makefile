@@ -83,9 +83,10 @@ BUDGET_full := 20000
 SEEDS_smoke := range(4)
 BUDGET_smoke := 2000
 # Real games (experiments/figure/atari.yaml): every planner that runs on Atari on three games, at
-# seeds and a budget of their own (iterations of one 4-frame action: 160,000 frames a run; its
-# comment says how they were sized); a planner that runs on some games only adds its file here
-ATARI := atari
+# seeds and a budget of their own (iterations of one 4-frame action: 160,000 frames a run;
+# README, "The Atari experiment", says how they were sized); a planner that runs on some games
+# only adds its file here: atari_montezuma.yaml, the planners that need Montezuma's demonstration
+ATARI := atari atari_montezuma
 ATARI_SEEDS_full := range(10)
 ATARI_BUDGET_full := 40000
 ATARI_SEEDS_smoke := range(4)

@@ -817,13 +817,20 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
         print(f"  {name:40s} {sec * 1e6:9.1f} us/iteration   {sec / base:5.2f}x ALE's floor")
 
 
+# The Atari experiment's sweeps (the Makefile's ATARI): atari.yaml's planners on every game, and
+# atari_montezuma.yaml's, which need Montezuma's demonstration
+ATARI_SWEEPS = ("atari", "atari_montezuma")
+
+
 def bench_atari_sweep(iterations: int = 20000, cores: int = 2) -> None:
-    """What experiments/figure/atari.yaml costs, for sizing it: per game and planner its sweep
-    lists, one run of `iterations` (carrt.run's, composed as the sweep composes it) and the CPU
-    time it took per iteration (time.process_time: the core's share the run had, which other
-    processes on the machine inflate less than its wall time), beside the CPU time of ALE's own
-    4 frames in the same process; then the whole sweep at those costs (its seeds x its budget,
-    per game and planner) on `cores` cores, and how many (game, planner) pairs an hour holds."""
+    """What the Atari experiment (ATARI_SWEEPS: experiments/figure/atari.yaml and
+    atari_montezuma.yaml) costs, for sizing it: per game and planner each sweep lists, one run
+    of `iterations` (carrt.run's, composed as the sweep composes it) and the CPU time it took
+    per iteration (time.process_time: the core's share the run had, which other processes on
+    the machine inflate less than its wall time; a seeder's steps, CA-RRT's rollouts, count in
+    it), beside the CPU time of ALE's own 4 frames in the same process; then the whole
+    experiment at those costs (each sweep's seeds x its budget, per game and planner) on
+    `cores` cores, and how many (game, planner) pairs an hour holds."""
     from pathlib import Path
 
     from hydra import compose as hydra_compose
@@ -834,18 +841,25 @@ def bench_atari_sweep(iterations: int = 20000, cores: int = 2) -> None:
     from carrt.games.cells import CellSpec
     from carrt.run import explore
 
-    # the sweep's own lists, as Hydra's config holds them
+    # the sweeps' own lists, as Hydra's config holds them
     conf = str(Path(__file__).resolve().parents[1] / "conf")
-    with initialize_config_dir(config_dir=conf, version_base="1.3"):
-        figure = hydra_compose(
-            config_name="config", overrides=["+figure=atari"], return_hydra_config=True
+    sweeps = []
+    for name in ATARI_SWEEPS:
+        with initialize_config_dir(config_dir=conf, version_base="1.3"):
+            figure = hydra_compose(
+                config_name="config", overrides=[f"+figure={name}"], return_hydra_config=True
+            )
+        params = figure.hydra.sweeper.params
+        parsed = OverridesParser.create().parse_overrides([f"seed={params['seed']}"])[0]
+        sweeps.append(
+            (
+                name,
+                str(params["+atari_game"]).split(","),
+                str(params["planner"]).split(","),
+                len(list(parsed.sweep_iterator())),
+                int(figure.budget),
+            )
         )
-    params = figure.hydra.sweeper.params
-    games = str(params["+atari_game"]).split(",")
-    planners = str(params["planner"]).split(",")
-    parsed = OverridesParser.create().parse_overrides([f"seed={params['seed']}"])[0]
-    seeds = len(list(parsed.sweep_iterator()))
-    budget = int(figure.budget)
 
     ale = AtariGame("ALE/MontezumaRevenge-v5", CellSpec("montezuma", "montezuma")).ale
     start = time.process_time()
@@ -855,34 +869,39 @@ def bench_atari_sweep(iterations: int = 20000, cores: int = 2) -> None:
         for _ in range(4):
             ale.act(ale.getLegalActionSet()[i % 18])
     frames = (time.process_time() - start) / iterations
+    files = " and ".join(f"experiments/figure/{name}.yaml" for name in ATARI_SWEEPS)
     print(
-        f"atari sweep (experiments/figure/atari.yaml): one run of {iterations} iterations per "
-        "game and planner, CPU time per iteration"
+        f"atari sweep ({files}): one run of {iterations} iterations per game and planner, "
+        "CPU time per iteration"
     )
     print(f"  {'ALE: 4 frames of act (MontezumaRevenge)':44s} {frames * 1e3:6.3f} ms")
-    costs = []
-    for game in games:
-        for planner in planners:
-            cfg = compose(
-                ["+figure=atari", f"+atari_game={game}", f"planner={planner}"]
-                + [f"budget={iterations}", "progress=false"]
-            )
-            start = time.process_time()
-            explore(cfg)
-            sec = (time.process_time() - start) / iterations
-            costs.append(sec)
-            name = f"{cfg.env.game} {planner}"
-            print(f"  {name:44s} {sec * 1e3:6.3f} ms   {sec / frames:5.2f}x ALE's 4 frames")
-    total = sum(costs) * seeds * budget
-    mean = statistics.mean(costs)
-    hour = 3600 * cores / (mean * seeds * budget)
+    costs, runs = [], []  # per pair: CPU s per iteration; iterations of the whole sweep
+    for name, games, planners, seeds, budget in sweeps:
+        for game in games:
+            for planner in planners:
+                cfg = compose(
+                    [f"+figure={name}", f"+atari_game={game}", f"planner={planner}"]
+                    + [f"budget={iterations}", "progress=false"]
+                )
+                start = time.process_time()
+                explore(cfg)
+                sec = (time.process_time() - start) / iterations
+                costs.append(sec)
+                runs.append(seeds * budget)
+                label = f"{cfg.env.game} {planner}"
+                print(f"  {label:44s} {sec * 1e3:6.3f} ms   {sec / frames:5.2f}x ALE's 4 frames")
+    total = sum(c * n for c, n in zip(costs, runs, strict=True))
+    shapes = sorted({(seeds, budget) for *_, seeds, budget in sweeps})
+    size = ", ".join(f"{seeds} seeds x {budget} iterations" for seeds, budget in shapes)
     print(
-        f"  the sweep: {len(costs)} (game, planner) pairs x {seeds} seeds x {budget} iterations: "
+        f"  the sweep: {len(costs)} (game, planner) pairs x {size}: "
         f"{total:,.0f} CPU s, {total / cores / 60:.1f} min on {cores} cores"
     )
+    mean = statistics.mean(costs)
+    pair = mean * statistics.mean(runs)
     print(
-        f"  a pair costs {mean * seeds * budget / cores / 60:.1f} min on {cores} cores at the "
-        f"mean cost ({mean * 1e3:.3f} ms/iteration): an hour holds {hour:.1f} pairs"
+        f"  a pair costs {pair / cores / 60:.1f} min on {cores} cores at the mean cost "
+        f"({mean * 1e3:.3f} ms/iteration): an hour holds {3600 * cores / pair:.1f} pairs"
     )
 
 

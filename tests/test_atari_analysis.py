@@ -364,38 +364,96 @@ def test_the_command_lines_on_games(tmp_path, capsys):
     assert "games_summary.csv" in capsys.readouterr().err
 
 
+def sweep_params(name: str) -> dict:
+    """experiments/figure/<name>.yaml's swept parameters."""
+    text = (ROOT / "experiments" / "figure" / f"{name}.yaml").read_text()
+    return yaml.safe_load(text)["hydra"]["sweeper"]["params"]
+
+
 def test_the_atari_experiment_sweeps_through_the_launcher(tmp_path):
-    """experiments/figure/atari.yaml as `make atari` runs it, at a tiny budget: every game and
-    planner of it through carrt's launcher, then the aggregate, the figures and the report;
-    the same command again runs nothing."""
-    command = [sys.executable, "-m", "carrt.paper_sweeps", "atari", "seed=range(2)", "budget=40"]
-    command += ["scale=atari-test", "hydra.launcher.n_jobs=2", f"hydra.sweep.dir={tmp_path}/runs"]
-    params = yaml.safe_load((ROOT / "experiments/figure/atari.yaml").read_text())["hydra"]
-    planners = set(params["sweeper"]["params"]["planner"].split(","))
+    """experiments/figure/atari.yaml and atari_montezuma.yaml as `make atari` runs them, at a
+    tiny budget: every game and planner of them through carrt's launcher, then the aggregate,
+    the figures and the report, CA-RRT against weighted RRT on Montezuma in it; the same
+    command again runs nothing."""
+    command = [sys.executable, "-m", "carrt.paper_sweeps", "atari", "atari_montezuma"]
+    command += ["seed=range(2)", "budget=40", "scale=atari-test", "hydra.launcher.n_jobs=2"]
+    command += [f"hydra.sweep.dir={tmp_path}/runs"]
+    planners = set(sweep_params("atari")["planner"].split(","))
+    montezuma_only = set(sweep_params("atari_montezuma")["planner"].split(","))
     jobs = 3 * len(planners) * 2  # games x planners x seeds
     proc = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert f" {jobs} ran, 0 failed" in proc.stdout, proc.stdout[-2000:]
+    assert f" {len(montezuma_only) * 2} ran, 0 failed" in proc.stdout, proc.stdout[-2000:]
     dirs = sorted(
         p.parent.relative_to(tmp_path / "runs") for p in tmp_path.glob("runs/**/run.json")
     )
     games_run = {d.parts[0] for d in dirs}
-    assert games_run == {"MontezumaRevenge", "Venture", "PrivateEye"} and len(dirs) == jobs
+    assert games_run == {"MontezumaRevenge", "Venture", "PrivateEye"}
+    assert len(dirs) == jobs + len(montezuma_only) * 2
     agg = tables.aggregate([tmp_path / "runs"])
     s = agg.game_summary[agg.game_summary["share"] == 1]
-    assert set(s["planner"]) == planners >= {"rrt", "weighted_rrt"} and (s["frames"] == 160).all()
-    assert (s["runs"] == 2).all() and (s["rooms_p50"] >= 1).all() and (s["cells_p50"] >= 1).all()
+    everywhere = s[s["game"] != "MontezumaRevenge"]
+    assert set(everywhere["planner"]) == planners >= {"rrt", "weighted_rrt"}
+    assert set(s[s["game"] == "MontezumaRevenge"]["planner"]) == planners | montezuma_only
+    assert (s["frames"] == 160).all() and (s["runs"] == 2).all() and (s["rooms_p50"] >= 1).all()
+    plain, seeded = s[~s["planner"].isin(montezuma_only)], s[s["planner"].isin(montezuma_only)]
+    assert (plain["cells_p50"] >= 1).all()
+    # a seeder's steps (CA-RRT's rollouts, HS-RRT's demonstration) are charged first: its runs
+    # play more frames than the budget they are measured within
+    assert (seeded["run_frames_p50"] > 160).all()
     assert set(s["cell"]) == {"montezuma", "room"}
+    c = agg.game_comparisons
+    mine = c[(c["planner"] == "ca_rrt") & (c["baseline"] == "weighted_rrt")]
+    # rooms and cells within weighted RRT's frames, CA-RRT's rollouts charged first
+    assert list(mine["measure"]) == ["rooms", "cells"] and (mine["frames"] == 160).all()
+    assert mine["paired"].all() and (mine["runs"] == 2).all()
     summary.write(agg, tmp_path / "agg")
     paths = write_figures(agg, tmp_path / "figs")
     assert {p.name for p in paths} >= {"atari_MontezumaRevenge.png", "atari_PrivateEye.png"}
     text = report.build(
         tmp_path / "agg", tmp_path / "figs", tmp_path / "out", "cmd", tmp_path / "runs"
     )
-    assert "### MontezumaRevenge (`ALE/MontezumaRevenge-v5`), cell montezuma" in text
-    assert "no comparison on MontezumaRevenge yet, CA-RRT has no runs on it" in text
+    montezuma = text.split("### MontezumaRevenge (`ALE/MontezumaRevenge-v5`), cell montezuma")[1]
+    montezuma = montezuma.split("\n### ")[0]
+    assert "CA-RRT against weighted RRT (95% bootstrap CIs):" in montezuma
+    for measure in ("rooms", "cells"):
+        assert f"- **ca_rrt** vs weighted_rrt, {measure} in 160 frames (2 runs and 2, paired" in (
+            montezuma
+        )
+    assert "\n| ca_rrt | 2 |" in montezuma and "\n| hs_rrt | 2 |" in montezuma
+    assert "no comparison on Venture yet, CA-RRT has no runs on it" in text
     again = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert again.returncode == 0 and " 0 ran, 0 failed" in again.stdout, again.stdout[-2000:]
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert again.stdout.count(" 0 ran, 0 failed") == 2, again.stdout[-2000:]
+
+
+def test_the_montezuma_sweep_is_atari_s_montezuma_with_its_demonstration():
+    """experiments/figure/atari_montezuma.yaml: Montezuma alone, with its demonstration and the
+    cloned network over frames, at atari.yaml's seeds and budget and in its dirs' layout, so
+    that its runs pair by seed with atari.yaml's weighted RRT."""
+    from hydra import compose, initialize_config_dir
+
+    def make(figure, *overrides):
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            return compose(
+                config_name="config",
+                overrides=[f"+figure={figure}", "scale=smoke", *overrides],
+                return_hydra_config=True,
+            )
+
+    atari, mine = make("atari"), make("atari_montezuma")
+    params = mine.hydra.sweeper.params
+    assert params["+atari_game"] == "montezuma"
+    assert set(params.planner.split(",")) == {"ca_rrt", "hs_rrt"}
+    assert params.seed == atari.hydra.sweeper.params.seed and mine.budget == atari.budget
+    assert mine.hydra.sweep.dir == "outputs/experiments/smoke/atari_montezuma"
+    ca = make("atari_montezuma", "+atari_game=montezuma", "planner=ca_rrt")
+    weighted = make("atari", "+atari_game=montezuma", "planner=weighted_rrt")
+    assert ca.demo.name == "montezuma" and ca.bc.name == "cnn_atari"
+    assert ca.env == weighted.env and ca.cell == weighted.cell and ca.weights == weighted.weights
+    assert ca.instance == weighted.instance == 0 and ca.variant == weighted.variant == ""
+    assert ca.hydra.sweep.subdir == "MontezumaRevenge/ca_rrt/seed=0"
 
 
 def test_the_atari_experiment_is_its_games_over_the_shared_base():

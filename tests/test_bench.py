@@ -23,16 +23,29 @@ def test_the_planners_section_repeats_its_rounds_and_prints_every_planner(capsys
 
 
 def test_the_atari_sweep_section_prints_every_game_and_planner_and_the_total(capsys):
-    from carrt.bench import bench_atari_sweep
+    from carrt.bench import ATARI_SWEEPS, bench_atari_sweep
 
     bench_atari_sweep(iterations=20)
     out = capsys.readouterr().out
-    sweep = yaml.safe_load((ROOT / "experiments/figure/atari.yaml").read_text())
-    planners = sweep["hydra"]["sweeper"]["params"]["planner"].split(",")
-    for game in ("MontezumaRevenge", "Venture", "PrivateEye"):
-        for planner in planners:
-            assert f"  {game} {planner} " in out, out
-    pairs = 3 * len(planners)
+    pairs = 0
+    for name in ATARI_SWEEPS:
+        params = yaml.safe_load((ROOT / f"experiments/figure/{name}.yaml").read_text())
+        params = params["hydra"]["sweeper"]["params"]
+        games = {"montezuma": "MontezumaRevenge", "venture": "Venture", "private_eye": "PrivateEye"}
+        for game in params["+atari_game"].split(","):
+            for planner in params["planner"].split(","):
+                assert f"  {games[game]} {planner} " in out, out
+                pairs += 1
+    assert "  MontezumaRevenge ca_rrt " in out and "  Venture weighted_rrt " in out
     assert out.count("x ALE's 4 frames") == pairs
     assert f"the sweep: {pairs} (game, planner) pairs x 10 seeds x 40000 iterations:" in out
     assert "an hour holds" in out
+
+
+def test_the_atari_sweeps_benched_are_the_ones_make_atari_runs():
+    import re
+
+    from carrt.bench import ATARI_SWEEPS
+
+    makefile = (ROOT / "Makefile").read_text()
+    assert re.search(r"^ATARI := (.+)$", makefile, re.M).group(1).split() == list(ATARI_SWEEPS)

@@ -19,13 +19,13 @@ from carrt.run import run
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 # experiments/figure/_base.yaml is what the experiments share, not one of them; bugs*.yaml are
-# the bug sweep's (tests/test_replay.py), not the paper's; atari.yaml is the real games'
+# the bug sweep's (tests/test_replay.py), not the paper's; atari*.yaml are the real games'
 # (tests/test_atari_analysis.py)
 EXPERIMENTS = sorted(
     p.stem
     for p in (ROOT / "experiments" / "figure").glob("*.yaml")
-    if not p.stem.startswith(("_", "bugs"))
-    and p.stem not in ("stock", "atari")  # stock: test_explorers.py
+    if not p.stem.startswith(("_", "bugs", "atari"))
+    and p.stem != "stock"  # stock: test_explorers.py
 )
 # the paper's figures: one env each; the other experiments sweep envs and name a variant
 FIGURES = sorted(PAPER)
@@ -50,9 +50,9 @@ def test_make_figures_runs_every_experiment():
     names = subprocess.run(
         ["make", "-s", "figure-names"], cwd=ROOT, capture_output=True, text=True, check=True
     ).stdout.split()
-    others = ("stock", "atari")
-    assert sorted(n for n in names if not n.startswith("bugs") and n not in others) == EXPERIMENTS
-    assert {"bugs", "bugs_hs_rrt", "stock", "atari"} <= set(names)
+    others = ("bugs", "atari")
+    assert sorted(n for n in names if not n.startswith(others) and n != "stock") == EXPERIMENTS
+    assert {"bugs", "bugs_hs_rrt", "stock", "atari", "atari_montezuma"} <= set(names)
 
 
 @pytest.mark.parametrize("experiment", OTHERS)

@@ -28,8 +28,9 @@
 # README, "Real games", has their time.
 #
 # Adding a planner once it runs on Atari: its name on the planner line below. A planner that
-# runs on some of the games only (HS-RRT replays a demonstration of Montezuma) gets a file of
-# its own, as experiments/figure/bugs_hs_rrt.yaml, named in the Makefile's ATARI.
+# runs on some of the games only gets a file of its own, named in the Makefile's ATARI:
+# experiments/figure/atari_montezuma.yaml runs CA-RRT and HS-RRT, which need Montezuma's
+# demonstration.
 defaults:
   - _base
   - override /env: atari
