@@ -437,6 +437,23 @@ def paired_samples(a: pd.DataFrame, b: pd.DataFrame) -> tuple[pd.DataFrame, pd.D
     return a, b, False
 
 
+def paired_comparison(
+    other: pd.DataFrame, base: pd.DataFrame, column: str, cap: float | None = None
+) -> tuple[np.ndarray, np.ndarray, bool, dict[str, float]]:
+    """`other`'s runs against `base`'s on the measure `column` (each value at most `cap` where
+    it is given), paired by instance where `paired_samples` pairs them: (a, b, paired,
+    `bootstrap_comparison`'s statistics of a against b), a holding a row per instance where
+    `other` ran each instance several times. The comparisons of minigrid and of the games
+    alike."""
+    other, base, paired = paired_samples(other, base)
+    a, b = other[column].to_numpy(), base[column].to_numpy()
+    if cap is not None:
+        a, b = np.minimum(a, cap), np.minimum(b, cap)
+    if paired and len(a) > len(b):  # several runs per instance: its row of them
+        a = a.reshape(len(b), -1)
+    return a, b, paired, bootstrap_comparison(a, b, paired=paired)
+
+
 def comparisons_frame(runs: pd.DataFrame) -> pd.DataFrame:
     """Every planner against the baseline of its variant (`baseline_of`) in the same env, on
     saturation, on the env's milestone (if it has one) and on each region's saturation.
@@ -488,13 +505,8 @@ def explorers_frame(runs: pd.DataFrame) -> pd.DataFrame:
 def _compared(env, env_id, metric, column, planner, other, baseline, base) -> dict[str, Any]:
     """One row of `comparisons_frame`: `planner`'s runs (`other`) against `baseline`'s (`base`)
     on `column`."""
-    other, base, paired = paired_samples(other, base)
     censor = int(max(other["budget"].max(), base["budget"].max())) + 1
-    a = np.minimum(other[column].to_numpy(), censor)
-    b = np.minimum(base[column].to_numpy(), censor)
-    if paired and len(a) > len(b):  # several runs per instance: its row of them
-        a = a.reshape(len(b), -1)
-    stats = bootstrap_comparison(a, b, paired=paired)
+    a, b, paired, stats = paired_comparison(other, base, column, cap=censor)
     return {
         "env": env,
         "env_id": env_id,
@@ -726,11 +738,7 @@ def _game_compared(part: list[Run], base: list[Run], measure: str, frames: int) 
     other, theirs = frame(part), frame(base)
     if other["value"].isna().any() or theirs["value"].isna().any():
         return None
-    other, theirs, paired = paired_samples(other, theirs)
-    a, b = other["value"].to_numpy(), theirs["value"].to_numpy()
-    if paired and len(a) > len(b):  # several runs per instance: its row of them
-        a = a.reshape(len(b), -1)
-    stats = bootstrap_comparison(a, b, paired=paired)
+    a, b, paired, stats = paired_comparison(other, theirs, "value")
     # the statistics are of "a before b" (fewer iterations); here more is better, so the gain
     # is the reduction's opposite and P(more) the complement of P(first)
     return {
