@@ -138,7 +138,8 @@ figures: compiled
 	$(PY) -m carrt.aggregate $(EXPERIMENTS) --out $(EXPERIMENTS)
 	$(PY) -m carrt.figures $(EXPERIMENTS) --from-aggregate --out $(FIGURES_OUT)
 	$(PY) -m carrt.analysis.bugs $(BUGS) --out $(EXPERIMENTS) --figures $(FIGURES_OUT)
-	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS))
+	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS)) \
+	  --figures $(FIGURES_OUT)
 
 # the sweeps `make figures` runs, one per word (.ci/run counts them)
 figure-names:

@@ -42,6 +42,14 @@ def main(argv: list[str] | None = None) -> int:
     figures = args.figures or (
         Path("outputs/figures") if args.out == Path("experiments") else args.agg_dir / "figures"
     )
+    if not figures.is_dir():
+        # a report that silently shows no figure is how a wrong dir goes unnoticed
+        print(
+            f"carrt.report: warning: no figures dir {figures}: the report shows no figure "
+            f"(`python -m carrt.figures {args.agg_dir} --from-aggregate --out DIR` draws them; "
+            "pass --figures DIR)",
+            file=sys.stderr,
+        )
     command = "python -m carrt.report " + " ".join(argv if argv is not None else sys.argv[1:])
     path = write(args.agg_dir, figures, args.out, command, args.runs)
     print(f"wrote {path}")

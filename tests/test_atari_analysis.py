@@ -360,6 +360,13 @@ def test_the_command_lines_on_games(tmp_path, capsys):
     )
     text = (agg / "REPORT.md").read_text()
     assert "## Real games" in text and "![Venture](figures/atari_Venture.png)" in text
+    assert "warning" not in capsys.readouterr().err
+    # figures looked for where none were drawn: the report shows none, and says why
+    nowhere, elsewhere = tmp_path / "nowhere", tmp_path / "elsewhere"
+    assert report_main([str(agg), "--out", str(elsewhere), "--figures", str(nowhere)]) == 0
+    assert "![" not in (elsewhere / "REPORT.md").read_text()
+    err = capsys.readouterr().err
+    assert f"warning: no figures dir {nowhere}" in err and "--figures DIR" in err
     assert report_main([str(tmp_path / "nothing"), "--out", str(tmp_path)]) == 2
     assert "games_summary.csv" in capsys.readouterr().err
 

@@ -209,6 +209,37 @@ def test_report_puts_our_numbers_beside_the_papers(tmp_path):
     assert "dual_hallway" in text and "Where and why we differ" in text
 
 
+def _recipe_words(target: str, scale: str) -> dict[str, list[str]]:
+    """The words of `make -n TARGET SCALE=scale`'s carrt.figures and carrt.report commands."""
+    text = subprocess.run(
+        ["make", "-n", "-o", ".venv/.installed", target, f"SCALE={scale}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.replace("\\\n", " ")
+    out = {}
+    for line in text.splitlines():
+        for module in ("carrt.figures", "carrt.report"):
+            if f"-m {module} " in line:
+                out[module] = line.split()
+    return out
+
+
+@pytest.mark.parametrize("target", ["figures", "paper", "atari"])
+@pytest.mark.parametrize("scale", ["full", "smoke"])
+def test_each_make_target_reports_the_figures_it_drew(target, scale):
+    """The report a make target writes links the figures that target drew: its carrt.report
+    reads them from where its carrt.figures wrote them (at SCALE=smoke too, whose figures are
+    not where carrt.report would look by default)."""
+    words = _recipe_words(target, scale)
+    drawn = words["carrt.figures"][words["carrt.figures"].index("--out") + 1]
+    assert drawn.startswith("outputs/figures") and (scale == "full") != ("smoke" in drawn)
+    report = words["carrt.report"]
+    assert "--figures" in report, report
+    assert report[report.index("--figures") + 1] == drawn
+
+
 def test_report_without_an_aggregate_says_what_to_run(tmp_path, capsys):
     assert report_main([str(tmp_path), "--out", str(tmp_path / "out")]) == 2
     assert "python -m carrt.aggregate" in capsys.readouterr().err
