@@ -16,16 +16,11 @@
 #
 # The size: at most 60 minutes of 2 cores for the planners the issue names on Atari (rrt,
 # weighted_rrt, ca_rrt, go_explore, ca_go_explore, frontier, ca_frontier on every game, HS-RRT on
-# Montezuma): 22 (game, planner) pairs. `python -m carrt.bench --only atari_sweep` runs 20,000
-# iterations of each pair listed below and prints the CPU time per iteration (here, while other
-# sweeps held the 2 cores, load average about 18): ALE's own 4 frames 0.436 ms; the RRTs
-# 0.577-0.927 ms, 0.696 on average. At that cost a pair is 10 seeds x 40,000 iterations x 0.696 ms
-# = 278 CPU s, 2.3 minutes on 2 cores: the 6 pairs of the two RRTs 13.9 minutes (that measure
-# predates Go-Explore on Atari, whose 6 pairs join them below: at the RRTs' cost, 28 minutes for
-# the 12), the 22 pairs 51 minutes, the rest of the hour for planners that cost more per iteration (CA-RRT asks
-# its network). 10 seeds rather than fewer at a larger budget, so that the 5th and 95th
-# percentiles and the paired CIs rest on 10 runs. SCALE=smoke's 48 runs of 1,000 iterations:
-# README, "Real games", has their time.
+# Montezuma): 22 (game, planner) pairs. `python -m carrt.bench --only atari_sweep` prints the
+# CPU time per iteration of each pair listed here and in atari_montezuma.yaml, and the whole
+# sweep's at those costs; README, "The Atari experiment", has what it measured, the arithmetic
+# and SCALE=smoke's time. 10 seeds rather than fewer at a larger budget, so that the 5th and
+# 95th percentiles and the paired CIs rest on 10 runs.
 #
 # Adding a planner once it runs on Atari: its name on the planner line below. A planner that
 # runs on some of the games only gets a file of its own, named in the Makefile's ATARI:
