@@ -43,7 +43,7 @@ from carrt.demos import DEMO_INSTANCE, DemoMismatchError, load_demo, save_demo
 from carrt.demos.atari import ENV_KWARGS, frame_digest
 from carrt.games.atari import GAMES, view_window
 from carrt.recorder.cli import new_recording
-from carrt.recorder.games import AtariGame
+from carrt.recorder.games import AtariGame, demonstration
 from carrt.recorder.journal import Journal
 from carrt.recorder.recording import Recording
 from carrt.recorder.server import build_app
@@ -226,7 +226,7 @@ def test_a_dataset_that_does_not_replay_through_gymnasium_is_refused(montezuma, 
 
     names = montezuma.names
     actions = [names.index(n) for n in ["RIGHT"] * 6 + ["RIGHTFIRE"] + ["NOOP"] * 6]
-    demo = montezuma.demonstration(actions, name="ok")
+    demo = demonstration(montezuma, actions, name="ok")
     path = save_demo(demo, tmp_path / "ok")
     assert load_demo(str(path)).actions == tuple(actions)
     with h5py.File(path / "data" / "main_data.hdf5", "r+") as f:

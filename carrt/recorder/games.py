@@ -294,18 +294,6 @@ class MinigridGame:
             ],
         }
 
-    def demonstration(self, actions: Sequence[int], name: str = ""):
-        from carrt.demos import Demonstration
-
-        return Demonstration(
-            env_id=self.env_id,
-            instance=self.instance,
-            actions=tuple(int(a) for a in actions),
-            source="human",
-            env_kwargs=dict(self.env_kwargs),
-            name=name,
-        )
-
     def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved:
         """A Minari dataset `<demos_dir>/<label>-<digest>`, loaded back, which replays it
         through carrt's Simulator and compares every stored observation (`save_named`)."""
@@ -507,23 +495,26 @@ class AtariGame:
             "details": details,
         }
 
-    def demonstration(self, actions: Sequence[int], name: str = ""):
-        from carrt.demos import Demonstration
-
-        return Demonstration(
-            env_id=self.env_id,
-            instance=self.instance,
-            actions=tuple(int(a) for a in actions),
-            source="human",
-            env_kwargs=dict(self.env_kwargs),
-            name=name,
-        )
-
     def save(self, actions: Sequence[int], label: str, demos_dir: Path) -> Saved:
         """The Minari dataset `<demos_dir>/<label>-<digest>` (carrt.demos.atari), named by its
         content as minigrid's are, then loaded back, which replays it through gymnasium's
         `env.step` and compares its RAM, screens, views, positions, lives, rewards and end."""
         return save_named(self, actions, label, demos_dir, "gymnasium's env.step")
+
+
+def demonstration(game: Any, actions: Sequence[int], name: str = ""):
+    """The tester's recording of `game` (a minigrid or an Atari game: its env, instance and env
+    keywords) as a `carrt.demos.Demonstration` of `actions`, by a person."""
+    from carrt.demos import Demonstration
+
+    return Demonstration(
+        env_id=game.env_id,
+        instance=game.instance,
+        actions=tuple(int(a) for a in actions),
+        source="human",
+        env_kwargs=dict(game.env_kwargs),
+        name=name,
+    )
 
 
 def save_named(game: Any, actions: Sequence[int], label: str, demos_dir: Path, by: str) -> Saved:
@@ -537,13 +528,13 @@ def save_named(game: Any, actions: Sequence[int], label: str, demos_dir: Path, b
 
     if not actions:
         raise ValueError("no step was taken: a demonstration needs at least one action")
-    demo = game.demonstration(actions)
+    demo = demonstration(game, actions)
     path = Path(demos_dir) / f"{label}-{demo_digest(demo)[:12]}"
     if path.exists():
         note = f"{path} already held this recording: kept, not written again"
     else:
         # absolute: Minari joins a relative MINARI_DATASETS_PATH onto itself
-        save_demo(game.demonstration(actions, name=path.name), path.resolve())
+        save_demo(demonstration(game, actions, name=path.name), path.resolve())
         note = f"wrote {path}"
     loaded = load_demo(str(path), env_id=game.env_id, instance=game.instance, verify=True)
     if loaded.actions != demo.actions:  # a foreign dir under our name: never overwritten
