@@ -8,19 +8,17 @@ a demonstration was played on (docs/ARCHITECTURE.md). conf/demo/<name>.yaml load
 
 from __future__ import annotations
 
+from carrt.demos.atari import ENV_KWARGS, MONTEZUMA
+
 DEMO_INSTANCE = 1_000_000
 # name -> (env id, instance, env kwargs)
 SHIPPED: dict[str, tuple[str, int, dict]] = {
     "dual_hallway": ("CARRT/DualHallway-v0", DEMO_INSTANCE, {}),
     "cascading_lock_door": ("CARRT/CascadingLockDoor-v0", DEMO_INSTANCE, {}),
     "dual_hallway_noisy": ("CARRT/DualHallway-v0", DEMO_INSTANCE, {}),
-    # scripted key presses through Montezuma's first room (carrt.demos.atari.SCRIPT); its
-    # kwargs are gymnasium's, carrt.demos.atari.ENV_KWARGS
-    "montezuma": (
-        "ALE/MontezumaRevenge-v5",
-        DEMO_INSTANCE,
-        {"frameskip": 4, "repeat_action_probability": 0.0, "full_action_space": True},
-    ),
+    # scripted key presses through Montezuma's first room (carrt.demos.atari.SCRIPT), with
+    # gymnasium's kwargs as carrt plays Atari, which a recorded Montezuma demonstration has too
+    "montezuma": (MONTEZUMA, DEMO_INSTANCE, dict(ENV_KWARGS)),
 }
 # name -> the scripted tester's hesitation rate (carrt.demos.scripted): a noisier, more
 # human-like play of the same trajectory; the others play clean
