@@ -1,12 +1,28 @@
-"""Shared test helpers: a tiny hand-built env, the full observable state, BFS planning."""
+"""Shared test helpers: a tiny hand-built env, the full observable state, BFS planning; the
+synthetic run records the analysis tests aggregate; the browser recorder's server and page."""
 
 from __future__ import annotations
 
+import json
+import os
+import queue
+import re
+import signal
+import statistics
+import subprocess
+import sys
+import threading
+import time
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+import pandas as pd
+import pytest
 
+from carrt import records
 from carrt.envs.base import ExplorationEnv
 from carrt.objects import encode_full
 from carrt.sim import Simulator
@@ -115,3 +131,228 @@ def explorer_actions(rng: np.random.Generator, env, n: int):
             yield FORWARD
         else:
             yield int(rng.choice([LEFT, RIGHT, LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE, 6]))
+
+
+# -- synthetic run records (tests/test_aggregate.py, tests/test_atari_analysis.py) -------------
+
+
+def write_record(
+    run_dir: Path,
+    env: str,
+    env_id: str,
+    planner: str,
+    seed: int,
+    budget: int,
+    found: int,
+    seeded: int,
+    **fields: Any,
+) -> Path:
+    """A hand-made run's run.json in `run_dir`, as carrt.run writes it: the keys every record
+    has (the instance is the seed), then `fields` (ground truth or not, the run's counts and
+    times, its game)."""
+    record = {
+        "schema": records.SCHEMA,
+        "env": env,
+        "env_id": env_id,
+        "instance": seed,
+        "planner": planner,
+        "seed": seed,
+        "budget": budget,
+        "positions_seeded": seeded,
+        "positions_found": found,
+        "versions": {"carrt": "test"},
+        **fields,
+    }
+    records.write_json(run_dir / records.RUN_JSON, record)
+    return run_dir
+
+
+def row(frame: pd.DataFrame, **where) -> pd.Series:
+    """The one row of `frame` whose columns hold the values `where` names."""
+    mask = np.ones(len(frame), bool)
+    for key, value in where.items():
+        mask &= frame[key] == value
+    assert mask.sum() == 1, (where, frame)
+    return frame[mask].iloc[0]
+
+
+# -- the browser recorder: its server as a subprocess, its page in a real Chromium -------------
+# (tests/test_record_web.py, tests/test_record_web_atari.py)
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+def env_vars() -> dict[str, str]:
+    path = os.environ.get("PYTHONPATH", "")
+    return {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{path}" if path else str(ROOT)}
+
+
+class Server:
+    """`python -m carrt.record ...` as a real subprocess, its URL and journal read from its
+    output."""
+
+    def __init__(self, args: list[str], cwd: Path):
+        self.cwd = Path(cwd)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "carrt.record", *args],
+            cwd=cwd,
+            env=env_vars(),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        self.lines: queue.Queue[str] = queue.Queue()
+        self.output: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+        self.url = self.wait_for(r"open: (\S+)").group(1)
+        self.journal = Path(cwd, self.wait_for(r"journal: (\S+)").group(1))
+        self.token = self.url.split("token=", 1)[1]
+        self.base = self.url.split("/?", 1)[0]
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.put(line)
+        self.lines.put("")
+
+    def wait_for(self, pattern: str, timeout: float = 120) -> re.Match:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=1)
+            except queue.Empty:
+                continue
+            self.output.append(line)
+            if line == "":
+                break
+            found = re.search(pattern, line)
+            if found:
+                return found
+        raise AssertionError(f"no line matching {pattern!r} in:\n{''.join(self.output)}")
+
+    def rest(self, timeout: float = 120) -> str:
+        self.proc.wait(timeout=timeout)
+        while True:
+            line = self.lines.get(timeout=timeout)
+            if line == "":
+                return "".join(self.output)
+            self.output.append(line)
+
+    def post(self, name: str, body, token: str | None = None):
+        import httpx
+
+        content = body if isinstance(body, bytes) else json.dumps(body).encode()
+        token = self.token if token is None else token
+        return httpx.post(f"{self.base}/api/{name}?token={token}", content=content, timeout=60)
+
+    def state(self) -> dict:
+        import httpx
+
+        return httpx.get(f"{self.base}/api/state?token={self.token}", timeout=60).json()
+
+    def kill(self, sig=signal.SIGKILL) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        self.proc.wait(timeout=60)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """A headless Chromium for the module's tests (skipped where there is none)."""
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"no chromium at {CHROMIUM}: apt-get install chromium (.ci/run installs it)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(
+            executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
+        )
+        yield launched
+        launched.close()
+
+
+def open_page(browser, url: str):
+    # bypass_csp: the page forbids eval, which playwright's wait_for_function uses
+    context = browser.new_context(viewport={"width": 1280, "height": 860}, bypass_csp=True)
+    page = context.new_page()
+    page.goto(url)
+    page.wait_for_function("window.carrtSteps >= 0", timeout=60_000)
+    return page
+
+
+def press(page, key: str, steps: int) -> None:
+    """`key` pressed, until the page shows `steps` steps."""
+    page.keyboard.press(key)
+    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
+
+
+def hold_key(page, key: str, steps: int) -> None:
+    """`key` held down (a chord's first keys), until the page shows `steps` steps."""
+    page.keyboard.down(key)
+    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
+
+
+def undo_twice(page, expected: list[int]) -> list[int]:
+    """The page's undo button, then its undo key: `expected` without its last two actions."""
+    page.click("#undo")
+    page.wait_for_function(f"window.carrtSteps === {len(expected) - 1}")
+    press(page, "Backspace", len(expected) - 2)
+    return expected[:-2]
+
+
+def killed_and_resumed(server: Server, browser, expected: list[int]):
+    """The recorder killed mid-recording, its journal holding every step the page showed, then
+    resumed from it with zero steps lost: (the resumed server, its page)."""
+    from carrt.recorder.journal import Journal
+
+    server.kill(signal.SIGKILL)
+    assert Journal.open(server.journal).actions == expected
+    resumed = Server(["--resume", str(server.journal)], server.cwd)
+    page = open_page(browser, resumed.url)
+    assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
+    return resumed, page
+
+
+def key_latencies(
+    page, presses: Sequence[tuple[str, int]], expected: list[int], what: str, capsys
+) -> None:
+    """Key press to the new frames decoded and painted, `presses` (key, the action it plays)
+    one at a time; prints `what`'s median, least and most, and the server's share."""
+    before = page.evaluate("window.carrtLatencies.length")
+    for key, action in presses:
+        expected.append(action)
+        press(page, key, len(expected))
+    latencies = page.evaluate("window.carrtLatencies")[before:]
+    served = page.evaluate("window.carrtServerMs")[before:]
+    assert len(latencies) == len(presses) == len(served)
+    with capsys.disabled():
+        print(
+            f"\n{what}: key press to updated frame, median of {len(latencies)} presses: "
+            f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
+            f"max {max(latencies):.1f}; the server's share: median "
+            f"{statistics.median(served):.1f} ms)"
+        )
+
+
+def finished(page, server: Server) -> tuple[Path, tuple[str, str], str]:
+    """The page's finish, confirmed: (the dataset's path, the train and run commands the page
+    shows, the server's whole output, which names the train command), the server ended well."""
+    page.click("#finish")
+    page.click("#finish")  # the second click confirms
+    page.wait_for_function("document.body.dataset.finished === '1'", timeout=300_000)
+    path = server.cwd / page.inner_text("#path")
+    commands = page.inner_text("#command-train"), page.inner_text("#command-run")
+    out = server.rest()
+    assert server.proc.returncode == 0, out
+    assert commands[0] in out
+    return path, commands, out

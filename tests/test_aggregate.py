@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from helpers import row, write_record
 
 from carrt import aggregate as agg_cli
 from carrt import records
@@ -45,28 +46,20 @@ def make_run(
     records.write_discoveries(
         run_dir / records.DISCOVERIES, [(it, i, 0) for i, it in enumerate(sorted(found_at))]
     )
-    record = {
-        "schema": records.SCHEMA,
-        "env": env,
-        "env_id": ENV_IDS.get(env, f"CARRT/{env}-v0"),
-        "instance": seed,
-        "planner": planner,
-        "seed": seed,
-        "budget": budget,
+    fields = {
         "reachable_total": reachable,
-        "positions_seeded": sum(1 for it in found_at if it == 0),
-        "positions_found": len(found_at),
         "saturated_at": max(found_at) if saturated else None,
         "iterations": max(found_at) if saturated else budget,
         "env_steps": 2 * budget,
         "wall_s": 0.5 + seed,
         "peak_rss_mb": 100.0,
-        "versions": {"carrt": "test"},
         "config_hash": f"{env}-{planner}-{seed}-{budget}",
     }
-    record.update(extra)
-    records.write_json(run_dir / records.RUN_JSON, record)
-    return run_dir
+    found, seeded = len(found_at), sum(1 for it in found_at if it == 0)
+    env_id = ENV_IDS.get(env, f"CARRT/{env}-v0")
+    return write_record(
+        run_dir, env, env_id, planner, seed, budget, found, seeded, **{**fields, **extra}
+    )
 
 
 def saturating(sat: int, positions: int = 3) -> list[int]:
@@ -96,14 +89,6 @@ def main(capsys, *args) -> Result:
     code = agg_cli.main([str(a) for a in args])
     out = capsys.readouterr()
     return Result(code, out.out, out.err)
-
-
-def row(frame: pd.DataFrame, **where) -> pd.Series:
-    mask = np.ones(len(frame), bool)
-    for key, value in where.items():
-        mask &= frame[key] == value
-    assert mask.sum() == 1, (where, frame)
-    return frame[mask].iloc[0]
 
 
 def test_saturation_percentiles_and_table_values_by_hand(tmp_path):

@@ -22,6 +22,7 @@ from carrt.analysis.runs import read_run
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
+from helpers import row, write_record  # noqa: E402
 from test_aggregate import make_run  # noqa: E402
 
 FRAMESKIP = 4
@@ -47,27 +48,25 @@ def make_game_run(
     rows = [(it, (k, 0)) for k, it in enumerate(sorted(cells_at))]
     records.write_cells(run_dir / records.DISCOVERIES, rows, [[0] * it for it, _ in rows])
     env_steps = budget + seeding
-    record = {
-        "schema": records.SCHEMA,
-        "env": "atari",
-        "env_id": f"ALE/{game}-v5",
-        "instance": seed,
-        "planner": planner,
-        "variant": variant,
-        "seed": seed,
-        "budget": budget,
-        "reachable_total": None,
-        "positions_seeded": sum(1 for it in cells_at if it == 0),
-        "positions_found": len(cells_at),
-        "saturated_at": None,
-        "iterations": budget,
-        "env_steps": env_steps,
-        "wall_s": 1.0 + seed,
-        "peak_rss_mb": 90.0,
-        "versions": {"carrt": "test"},
-        "config_hash": f"{game}-{planner}-{seed}-{budget}-{variant}",
-        "config": {"env": {"name": "atari", "game": game, "frameskip": FRAMESKIP}},
-        "game": {
+    return write_record(
+        run_dir,
+        "atari",
+        f"ALE/{game}-v5",
+        planner,
+        seed,
+        budget,
+        found=len(cells_at),
+        seeded=sum(1 for it in cells_at if it == 0),
+        variant=variant,
+        reachable_total=None,
+        saturated_at=None,
+        iterations=budget,
+        env_steps=env_steps,
+        wall_s=1.0 + seed,
+        peak_rss_mb=90.0,
+        config_hash=f"{game}-{planner}-{seed}-{budget}-{variant}",
+        config={"env": {"name": "atari", "game": game, "frameskip": FRAMESKIP}},
+        game={
             "game": game,
             "cell": cell,
             "frames": FRAMESKIP * env_steps,
@@ -77,17 +76,7 @@ def make_game_run(
             "best_score": 100.0 * seed,
             "lives_lost": 3 + seed,
         },
-    }
-    records.write_json(run_dir / records.RUN_JSON, record)
-    return run_dir
-
-
-def row(frame: pd.DataFrame, **where) -> pd.Series:
-    mask = np.ones(len(frame), bool)
-    for key, value in where.items():
-        mask &= frame[key] == value
-    assert mask.sum() == 1, (where, frame)
-    return frame[mask].iloc[0]
+    )
 
 
 def sweep(root: Path, with_method: bool = True) -> Path:

@@ -7,16 +7,12 @@ import base64
 import io
 import json
 import os
-import queue
 import re
 import shlex
 import shutil
 import signal
-import statistics
 import subprocess
 import sys
-import threading
-import time
 import warnings
 from pathlib import Path
 
@@ -29,6 +25,19 @@ with warnings.catch_warnings():  # starlette's note on httpx, which its client s
     warnings.simplefilter("ignore")
     from starlette.testclient import TestClient
 
+from helpers import (
+    ROOT,
+    Server,
+    browser,
+    env_vars,
+    finished,
+    key_latencies,
+    killed_and_resumed,
+    open_page,
+    press,
+    undo_twice,
+)
+
 from carrt import record
 from carrt.demos import DEMO_INSTANCE, load_demo
 from carrt.recorder.cli import run_overrides
@@ -38,7 +47,7 @@ from carrt.recorder.recording import Recording
 from carrt.recorder.server import build_app
 from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
-ROOT = Path(__file__).resolve().parents[1]
+assert browser  # the module-scoped Chromium fixture, shared from tests/helpers.py
 DUAL = "CARRT/DualHallway-v0"
 SETUP = {
     "env": "dual_hallway",
@@ -49,22 +58,6 @@ SETUP = {
     "run_overrides": [],
 }
 TOKEN = "t0ken"
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
-
-
-def env_vars() -> dict[str, str]:
-    path = os.environ.get("PYTHONPATH", "")
-    return {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{path}" if path else str(ROOT)}
 
 
 def decode_png(data: bytes) -> np.ndarray:
@@ -358,69 +351,6 @@ def test_a_journal_in_use_by_another_recorder_is_refused(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.is_dir()]  # no dataset
 
 
-class Server:
-    """`python -m carrt.record ...` as a real subprocess, its URL and journal read from its
-    output."""
-
-    def __init__(self, args: list[str], cwd: Path):
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "carrt.record", *args],
-            cwd=cwd,
-            env=env_vars(),
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            text=True,
-        )
-        self.lines: queue.Queue[str] = queue.Queue()
-        self.output: list[str] = []
-        threading.Thread(target=self._read, daemon=True).start()
-        self.url = self.wait_for(r"open: (\S+)").group(1)
-        self.journal = Path(cwd, self.wait_for(r"journal: (\S+)").group(1))
-        self.token = self.url.split("token=", 1)[1]
-        self.base = self.url.split("/?", 1)[0]
-
-    def _read(self) -> None:
-        for line in self.proc.stdout:
-            self.lines.put(line)
-        self.lines.put("")
-
-    def wait_for(self, pattern: str, timeout: float = 120) -> re.Match:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            try:
-                line = self.lines.get(timeout=1)
-            except queue.Empty:
-                continue
-            self.output.append(line)
-            if line == "":
-                break
-            found = re.search(pattern, line)
-            if found:
-                return found
-        raise AssertionError(f"no line matching {pattern!r} in:\n{''.join(self.output)}")
-
-    def rest(self, timeout: float = 120) -> str:
-        self.proc.wait(timeout=timeout)
-        while True:
-            line = self.lines.get(timeout=timeout)
-            if line == "":
-                return "".join(self.output)
-            self.output.append(line)
-
-    def post(self, name: str, body, token: str | None = None) -> httpx.Response:
-        content = body if isinstance(body, bytes) else json.dumps(body).encode()
-        token = self.token if token is None else token
-        return httpx.post(f"{self.base}/api/{name}?token={token}", content=content, timeout=60)
-
-    def state(self) -> dict:
-        return httpx.get(f"{self.base}/api/state?token={self.token}", timeout=60).json()
-
-    def kill(self, sig=signal.SIGKILL) -> None:
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        self.proc.wait(timeout=60)
-
-
 def readme_section() -> str:
     text = (ROOT / "README.md").read_text()
     return text.split("### Recording a demonstration in a browser", 1)[1].split("\n## ", 1)[0]
@@ -540,34 +470,6 @@ def decode(data_url: str) -> np.ndarray:
     return decode_png(base64.b64decode(data_url.split(",", 1)[1]))
 
 
-@pytest.fixture(scope="module")
-def browser():
-    if not Path(CHROMIUM).exists():
-        pytest.skip(f"no chromium at {CHROMIUM}: apt-get install chromium (.ci/run installs it)")
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        launched = playwright.chromium.launch(
-            executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
-        )
-        yield launched
-        launched.close()
-
-
-def open_page(browser, url: str):
-    # bypass_csp: the page forbids eval, which playwright's wait_for_function uses
-    context = browser.new_context(viewport={"width": 1280, "height": 860}, bypass_csp=True)
-    page = context.new_page()
-    page.goto(url)
-    page.wait_for_function("window.carrtSteps >= 0", timeout=60_000)
-    return page
-
-
-def press(page, key: str, steps: int) -> None:
-    page.keyboard.press(key)
-    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
-
-
 def save_screenshot(page, path: Path) -> None:
     """The README's picture of the page; rewritten only when its pixels change."""
     from PIL import Image
@@ -615,11 +517,7 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     for key in START_ROOM:
         expected.append(KEYS[key])
         press(page, key, len(expected))
-    # undo: the button, then the key
-    page.click("#undo")
-    page.wait_for_function(f"window.carrtSteps === {len(expected) - 1}")
-    press(page, "Backspace", len(expected) - 2)
-    expected = expected[:-2]
+    expected = undo_twice(page, expected)
     assert Journal.open(server.journal).actions == expected
     for key in TO_THE_HALLWAY:
         expected.append(KEYS[key])
@@ -639,42 +537,18 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     assert "one recording per server" in stranger.inner_text("#error")
     assert server.state()["steps"] == len(expected)
 
-    # killed mid-recording: the journal holds every step the page showed
-    server.kill(signal.SIGKILL)
-    assert Journal.open(server.journal).actions == expected
-    resumed = Server(["--resume", str(server.journal)], tmp_path)
-    page = open_page(browser, resumed.url)
-    assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
+    resumed, page = killed_and_resumed(server, browser, expected)
     for key in AFTER_RESUME:
         expected.append(KEYS[key])
         press(page, key, len(expected))
 
-    # latency: key press to the new frames decoded and painted, 100 presses one at a time
-    before = page.evaluate("window.carrtLatencies.length")
-    for i in range(100):
-        key = "ArrowLeft" if i % 2 == 0 else "ArrowRight"
-        expected.append(KEYS[key])
-        press(page, key, len(expected))
-    latencies = page.evaluate("window.carrtLatencies")[before:]
-    served = page.evaluate("window.carrtServerMs")[before:]
-    assert len(latencies) == 100 == len(served)
-    with capsys.disabled():
-        print(
-            f"\nrecorder: key press to updated frame, median of {len(latencies)} presses: "
-            f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
-            f"max {max(latencies):.1f}; the server's share: median "
-            f"{statistics.median(served):.1f} ms)"
-        )
+    # latency: 100 presses one at a time, left and right
+    turns = [(key, KEYS[key]) for key in ["ArrowLeft", "ArrowRight"] * 50]
+    key_latencies(page, turns, expected, "recorder", capsys)
     view = decode(page.evaluate("document.getElementById('frame-view').toDataURL()"))
 
-    page.click("#finish")
-    page.click("#finish")  # the second click confirms
-    page.wait_for_function("document.body.dataset.finished === '1'", timeout=300_000)
-    path = tmp_path / page.inner_text("#path")
-    commands = page.inner_text("#command-train"), page.inner_text("#command-run")
-    out = resumed.rest()
-    assert resumed.proc.returncode == 0, out
-    assert commands[0] in out and commands[1] in out
+    path, commands, out = finished(page, resumed)
+    assert commands[1] in out
     assert commands[1].startswith("python -m carrt.run planner=ca_rrt env=dual_hallway")
 
     # the dataset: exactly those actions, and the observations minigrid's own step gives

@@ -9,7 +9,6 @@ import base64
 import itertools
 import shlex
 import signal
-import statistics
 import subprocess
 import sys
 import warnings
@@ -19,14 +18,22 @@ import ale_py
 import gymnasium as gym
 import numpy as np
 import pytest
-from test_record_web import (
+from helpers import (
     ROOT,
-    TOKEN,
     Server,
     browser,
-    decode,
     env_vars,
+    finished,
+    hold_key,
+    key_latencies,
+    killed_and_resumed,
     open_page,
+    press,
+    undo_twice,
+)
+from test_record_web import (
+    TOKEN,
+    decode,
     post,
     readme_commands,
     readme_section,
@@ -48,7 +55,7 @@ from carrt.recorder.journal import Journal
 from carrt.recorder.recording import Recording
 from carrt.recorder.server import build_app
 
-assert browser  # the module-scoped Chromium fixture, shared from tests/test_record_web.py
+assert browser  # the module-scoped Chromium fixture, shared from tests/helpers.py
 gym.register_envs(ale_py)
 MONTEZUMA = "ALE/MontezumaRevenge-v5"
 
@@ -263,16 +270,6 @@ def _datasets(f) -> list[str]:
 # -- a real browser -----------------------------------------------------------------------------
 
 
-def press(page, key: str, steps: int) -> None:
-    page.keyboard.press(key)
-    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
-
-
-def hold(page, key: str, steps: int) -> None:
-    page.keyboard.down(key)
-    page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
-
-
 # what a tester does in Montezuma's first room, as (playwright's keys held, the key pressed, the
 # ALE actions the presses play): a jump right across the gap made of a chord and one back, the
 # waits while each lands, a diagonal onto the ladder and down it; the last two are undone
@@ -298,7 +295,7 @@ def play(page, moves, names, expected: list[int]) -> None:
     for held, key, played in moves:
         for k, name in zip(held, played, strict=False):
             expected.append(names.index(name))
-            hold(page, k, len(expected))
+            hold_key(page, k, len(expected))
         expected.append(names.index(played[-1]))
         press(page, key, len(expected))
         for k in held:
@@ -317,49 +314,24 @@ def test_an_atari_demonstration_played_in_chromium(browser, montezuma, tmp_path,
     assert [names[a] for a in expected] == [n for _, _, p in PLAY for n in p]
     assert "lives\n6" in page.inner_text("#details").replace("\t", "\n")  # none lost
     save_screenshot(page, ROOT / "docs" / "recorder_atari.png")
-    # undo: the button, then the key
-    page.click("#undo")
-    page.wait_for_function(f"window.carrtSteps === {len(expected) - 1}")
-    press(page, "Backspace", len(expected) - 2)
-    expected = expected[:-2]
+    expected = undo_twice(page, expected)
     assert Journal.open(server.journal).actions == expected
     assert "UPLEFTFIRE" in page.inner_text("#details")
 
-    # killed mid-recording: the journal holds every step the page showed
-    server.kill(signal.SIGKILL)
-    assert Journal.open(server.journal).actions == expected
-    resumed = Server(["--resume", str(server.journal)], tmp_path)
-    page = open_page(browser, resumed.url)
-    assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
+    resumed, page = killed_and_resumed(server, browser, expected)
     play(page, AFTER_RESUME, names, expected)
 
-    # latency: key press to the new frames decoded and painted, 100 presses one at a time
-    before = page.evaluate("window.carrtLatencies.length")
-    for i in range(100):
-        key = "ArrowUp" if i % 2 == 0 else "ArrowDown"  # up and down the ladder
-        expected.append(names.index(key.removeprefix("Arrow").upper()))
-        press(page, key, len(expected))
-    latencies = page.evaluate("window.carrtLatencies")[before:]
-    served = page.evaluate("window.carrtServerMs")[before:]
-    assert len(latencies) == 100 == len(served)
-    with capsys.disabled():
-        print(
-            f"\nrecorder, Atari: key press to updated frame, median of {len(latencies)} "
-            f"presses: {statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
-            f"max {max(latencies):.1f}; the server's share: median "
-            f"{statistics.median(served):.1f} ms)"
-        )
+    # latency: 100 presses one at a time, up and down the ladder
+    climbs = [
+        (key, names.index(key.removeprefix("Arrow").upper()))
+        for key in ["ArrowUp", "ArrowDown"] * 50
+    ]
+    key_latencies(page, climbs, expected, "recorder, Atari", capsys)
     screen = decode(page.evaluate("document.getElementById('frame-map').toDataURL()"))
     view = decode(page.evaluate("document.getElementById('frame-view').toDataURL()"))
 
-    page.click("#finish")
-    page.click("#finish")  # the second click confirms
-    page.wait_for_function("document.body.dataset.finished === '1'", timeout=300_000)
-    path = tmp_path / page.inner_text("#path")
-    commands = page.inner_text("#command-train"), page.inner_text("#command-run")
-    out = resumed.rest()
-    assert resumed.proc.returncode == 0, out
-    assert commands[0] in out and commands[1].startswith("python -m carrt.run planner=ca_rrt")
+    path, commands, out = finished(page, resumed)
+    assert commands[1].startswith("python -m carrt.run planner=ca_rrt")
     assert f"demo.env_id={MONTEZUMA}" in commands[1] and "env=atari" in commands[1]
 
     # the dataset: exactly those actions, and what gymnasium's own env.step gives
