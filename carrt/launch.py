@@ -30,7 +30,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, wait
 from concurrent.futures.process import BrokenProcessPool  # loky's breaks subclass it
 
-from carrt import jobs
+from carrt import checkpoint, jobs
 from carrt.checks import integer
 from carrt.jobs import Job, Outcome, Plan
 from carrt.sweep import launched, note_failure
@@ -141,6 +141,8 @@ def _worker_init() -> None:
     # Ctrl-C reaches the whole process group: a worker stops at once (a killed job leaves no
     # record, so the next sweep runs it again) and the sweep's own process reports it
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+    # so a run there takes no signal: it resumes from its last periodic save (carrt.checkpoint)
+    checkpoint.leave_signals_to_the_launcher()
     # what every run needs, imported while the sweep's process still plans and dispatches
     for name in PRELOAD:
         importlib.import_module(name)

@@ -13,6 +13,7 @@ without building a DictConfig per job.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import hashlib
 import json
@@ -35,6 +36,8 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from carrt import bugs, compiled, provenance, records, schema
+from carrt.checkpoint import FILE as CHECKPOINT_FILE
+from carrt.checkpoint import Checkpoint, Interrupted
 from carrt.checks import integer
 from carrt.cli import hydra_argv
 from carrt.coverage import draw_curve, draw_run
@@ -50,7 +53,7 @@ PACKAGES = ("carrt", "minigrid", "gymnasium", "numpy", "torch", "hydra-core", "p
 # the planner draws from this spawn of the seed.
 PLANNER_STREAM = 1
 # How a run reports itself does not change it: these keys are not part of its hash.
-UNHASHED = ("progress", "coverage")
+UNHASHED = ("progress", "coverage", "checkpoint_every_s")
 # `bug=none` (no bugs) is hashed as a config from before bugs existed: every earlier run keeps
 # its hash, and a complete sweep stays complete.
 NO_BUG = "none"
@@ -267,9 +270,14 @@ def _bugged_problem(cfg: dict[str, Any], env_id: str, kwargs: dict, instance: in
 
 
 def explore(
-    cfg: DictConfig | Mapping[str, Any], show_progress: bool = False
+    cfg: DictConfig | Mapping[str, Any],
+    show_progress: bool = False,
+    checkpoint: Checkpoint | None = None,
 ) -> tuple[Problem, ExplorationResult, float]:
-    """Build the problem and the planner from `cfg` and run it; returns its wall time too."""
+    """Build the problem and the planner from `cfg` and run it; returns its wall time too (a
+    resumed run's: the sum of its parts). With a `checkpoint`, a planner whose loop can resume
+    on the problem (`resumable(problem)`) saves its search there and resumes from it
+    (carrt.checkpoint); any other runs as it always has."""
     cfg = resolved(cfg)
     budget = integer("budget", cfg["budget"], minimum=1)
     seed = integer("seed", cfg["seed"], minimum=0)
@@ -300,19 +308,27 @@ def explore(
     if not _FROZEN:
         gc.freeze()
         _FROZEN = True
+    resumable = getattr(planner, "resumable", None)
+    saves = {}
+    if checkpoint is not None and resumable is not None and resumable(problem):
+        saves = {"checkpoint": checkpoint}
     start = time.perf_counter()
     try:
-        result = planner.explore(
-            problem,
-            planner_rng(seed),
-            budget,
-            stop_at_saturation=bool(cfg["stop_at_saturation"]),
-            progress=progress if bar is not None else None,
-        )
+        # signals ask a resumable run for a save, then a stop; any other stops as it always has
+        with checkpoint.signals() if saves else contextlib.nullcontext():
+            result = planner.explore(
+                problem,
+                planner_rng(seed),
+                budget,
+                stop_at_saturation=bool(cfg["stop_at_saturation"]),
+                progress=progress if bar is not None else None,
+                **saves,
+            )
     finally:
         if bar is not None:
             bar.close()
-    return problem, result, time.perf_counter() - start
+    before = checkpoint.wall_before if saves else 0.0
+    return problem, result, before + time.perf_counter() - start
 
 
 def existing_record(
@@ -369,7 +385,13 @@ def run(
     for where in (run_dir, run_dir / ".hydra"):
         for leftover in where.glob(".*.tmp") if where.is_dir() else ():
             leftover.unlink(missing_ok=True)
-    problem, result, wall = explore(cfg, show_progress)
+    code = provenance.code_trees()
+    checkpoint = Checkpoint(
+        run_dir / CHECKPOINT_FILE,
+        {"config_hash": digest, "code": code},
+        cfg.get("checkpoint_every_s"),
+    )
+    problem, result, wall = explore(cfg, show_progress, checkpoint)
     record = records.make_record(
         config=cfg,
         env_id=problem.env_id,
@@ -384,7 +406,7 @@ def run(
         regions=region_outcomes(problem, result.discoveries),
         bugs=problem.monitor.report() if problem.monitor is not None else [],
         game=game_outcomes(problem, result),
-        code=provenance.code_trees(),
+        code=code,
     )
     run_dir.mkdir(parents=True, exist_ok=True)
     if problem.reachable is None:  # a game's cells (carrt.games)
@@ -397,6 +419,7 @@ def run(
         if coverage:
             draw_run(run_dir, problem, record, result.discoveries)
     records.write_json(run_dir / records.RUN_JSON, record)  # last: marks the dir complete
+    checkpoint.remove()  # the run is complete: nothing to resume
     return record
 
 
@@ -454,6 +477,14 @@ def main(cfg: DictConfig) -> None:
     try:
         record = run(cfg, run_dir, show_progress=interactive, multirun=not single)
         clear_failure(run_dir)
+    except Interrupted as stop:
+        again = "" if not single else f" hydra.run.dir={run_dir}"
+        print(
+            f"carrt.run: {stop}; to resume it, run the same command again{again}",
+            file=sys.stderr,
+            flush=True,
+        )
+        sys.exit(128 + stop.signum)
     except Exception as e:
         if not single:
             # one failing job must not stop the others: record it, report it, go on

@@ -34,6 +34,7 @@ class CarrtConfig:
     models_dir: str = "outputs/models"
     progress: bool = True
     coverage: Any = "auto"  # auto, true or false (checked by carrt.run)
+    checkpoint_every_s: float | None = 300.0  # (checked by carrt.checkpoint)
     figure: str | None = None
     scale: str = "full"
     demo: Any = MISSING

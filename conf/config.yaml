@@ -47,6 +47,12 @@ progress: true
 # matplotlib figure costs more than a short run; `python -m carrt.coverage RUN_DIR...` draws
 # it afterwards); true or false for always or never. Like `progress`, not part of the hash.
 coverage: auto
+# A long run saves its search into its run dir (checkpoint.pkl) every this many seconds, and at
+# once on SIGTERM, Ctrl-C or SIGUSR2 (Slurm's preemption, submitit's time limit); the same job run
+# again resumes from the save, to the record an uninterrupted run gives (carrt/checkpoint.py).
+# null: never. The planners whose loops resume: the RRT family's, and Go-Explore's on a game
+# (a minigrid run ends long before its first save). Like `progress`, not part of the hash.
+checkpoint_every_s: 300
 
 # The experiment a run belongs to (experiments/figure/*.yaml set it) and its scale
 # (`make figures SCALE=smoke`); they name the experiment's output dir.

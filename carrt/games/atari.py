@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from carrt.checkpoint import lineage
 from carrt.games.cells import CellSpec, cell_function, cell_parts
 from carrt.games.contract import ATARI, NoView
 from carrt.planners.base import CellDiscoveries, Problem
@@ -421,6 +422,55 @@ class AtariGame:
     def ground_truth(self) -> None:
         return None  # an Atari game cannot say which cells are reachable
 
+    # -- a run's save (carrt.checkpoint) ----------------------------------------------------------
+
+    def run_state(self) -> dict[str, Any]:
+        """What the game holds of a run beside its states: its counts, the rooms and best score
+        reached, and where it stands (the state, or the state stepped to and not snapshotted,
+        with the machine's clone), so that `resume` leaves the game as it was."""
+        return {
+            "steps": self.steps,
+            "lives_lost": self.lives_lost,
+            "view_frames": self.view_frames,
+            "rooms": self.rooms,
+            "best_score": self.best_score,
+            "root": self._root,
+            "state": self._state,
+            "pending": self._pending,
+            "pending_cell": self._pending_cell,
+            "machine": self.ale.cloneState() if self._state is None else None,
+            "screen_current": self._screen_current,
+        }
+
+    def resume(self, saved: dict[str, Any]) -> None:
+        """Put back a saved `run_state()`. Where the ALE's screen was the current state's, it is
+        drawn again (by stepping the state's parent, as `_screen` does, uncounted: the run being
+        resumed drew it once), since `restoreState` restores the machine, not its screen."""
+        for name in ("steps", "lives_lost", "view_frames", "rooms", "best_score"):
+            setattr(self, name, saved[name])
+        self._root = saved["root"]
+        state, pending = saved["state"], saved["pending"]
+        machine = state[ALE_STATE] if state is not None else saved["machine"]
+        parent, action = (
+            (state[PARENT], state[ACTION]) if state is not None else (pending[4], pending[5])
+        )
+        ale = self.ale
+        if saved["screen_current"] and parent is not None:
+            ale.restoreState(parent[ALE_STATE])
+            for _ in range(self.frameskip):
+                ale.act(self.actions[action])
+        # (a state stepped from one never snapshotted: its screen cannot be drawn again, and no
+        # planner asks for the view of one)
+        ale.restoreState(machine)
+        self._state, self._pending = state, pending
+        self._pending_cell = saved["pending_cell"]
+        self._screen_current = saved["screen_current"]
+
+    @staticmethod
+    def lineage(states: list) -> list:
+        """`states` and their parents, each after its parent (carrt.checkpoint.lineage)."""
+        return lineage(states, itemgetter(PARENT))
+
     def first_person_view(self) -> np.ndarray:
         """The frame's 56 x 56 window around the player (`view_window`): the first-person view
         a cloned policy reads (the paper's view is 56 x 56 x 3, so its network takes this as it
@@ -545,6 +595,18 @@ class AtariProblem(Problem):
     def discoveries(self) -> CellDiscoveries:
         self.first, self.first_nodes = {}, {}
         return FirstStates(self.first, self._given)
+
+    def run_state(self) -> dict[str, Any]:
+        """The found cells' first states (or trace nodes), and the trace that reads them."""
+        return {"first": self.first, "first_nodes": self.first_nodes, "trace": self._trace_path}
+
+    def resume(self, state: dict[str, Any]) -> None:
+        self.first, self.first_nodes = state["first"], state["first_nodes"]
+        self._trace_path = state["trace"]
+
+    def externals(self) -> dict[str, Any]:
+        # the slot `cell` writes the state it was given into, shared with the discoveries
+        return {"given": self._given}
 
     def path_of(self, cell: Any) -> list[int]:
         """The actions from the start to the first state of a found cell."""

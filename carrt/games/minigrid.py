@@ -34,3 +34,18 @@ class MinigridGame(Simulator):
 
     def ground_truth(self) -> frozenset[Position]:
         return reachable_positions(self.env)
+
+    # -- a run's save (carrt.checkpoint) ----------------------------------------------------------
+
+    def run_state(self) -> dict:
+        """What the game holds of a run beside its states: its step count and where it stands."""
+        return {"steps": self.steps, "state": self.snapshot()}
+
+    def resume(self, saved: dict) -> None:
+        self.restore(saved["state"])
+        self.steps = saved["steps"]
+
+    @staticmethod
+    def lineage(states: list) -> list:
+        """A minigrid state holds no parent: nothing to order (carrt.checkpoint.lineage)."""
+        return []

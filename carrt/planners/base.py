@@ -59,6 +59,20 @@ class Problem:
         """What a planner records its finds in: new positions against the ground truth."""
         return Discoveries(self.reachable)
 
+    # -- a run's save (carrt.checkpoint) ----------------------------------------------------------
+
+    def run_state(self) -> dict[str, Any]:
+        """What the problem holds of a run, beside the planner's own (none on minigrid)."""
+        return {}
+
+    def resume(self, state: dict[str, Any]) -> None:
+        """Put back a saved `run_state()`."""
+
+    def externals(self) -> dict[str, Any]:
+        """What the run's structures share with the problem's set-up, by name: not saved, the
+        rerun's own put in its place."""
+        return {}
+
     @classmethod
     def make(
         cls,

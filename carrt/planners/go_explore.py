@@ -96,6 +96,7 @@ from typing import Any
 import numpy as np
 from minigrid.core.world_object import Door
 
+from carrt.checkpoint import Checkpoint
 from carrt.checks import integer
 from carrt.games.contract import ATARI, MINIGRID, kind_of
 from carrt.games.weights import GameWeights
@@ -543,6 +544,12 @@ class GoExplore:
             weights = weights * self.low_level_weight ** (level.max() - level)
         return weights
 
+    def resumable(self, problem: Problem) -> bool:
+        """Whether a run on `problem` can save and resume its search (carrt.checkpoint): on a
+        game beyond minigrid, whose runs are the long ones (minigrid's loop, with its doors,
+        rewards and planted bugs, runs in seconds and saves nothing)."""
+        return kind_of(problem.sim) != MINIGRID and problem.monitor is None
+
     def games(self) -> tuple[str, ...]:
         """The game kinds it runs on (carrt.games.contract): every game with fixed weights and
         no seeder; minigrid only with a cloned policy's prior or rollouts (CA-Go-Explore: their
@@ -591,10 +598,13 @@ class GoExplore:
         budget: int,
         stop_at_saturation: bool = True,
         progress: Progress | None = None,
+        checkpoint: Checkpoint | None = None,
     ) -> ExplorationResult:
         budget = check_budget(budget)
         if kind_of(problem.sim) != MINIGRID:
-            return self._explore_game(problem, rng, budget, progress)
+            return self._explore_game(problem, rng, budget, progress, checkpoint)
+        if checkpoint is not None:
+            raise ValueError(f"planner {self.name} saves no search on minigrid (`resumable`)")
         sim = problem.sim
         steps_before = sim.steps
         found = Discoveries(problem.reachable)
@@ -913,6 +923,7 @@ class GoExplore:
         rng: np.random.Generator,
         budget: int,
         progress: Progress | None,
+        checkpoint: Checkpoint | None = None,
     ) -> ExplorationResult:
         """Go-Explore on a game of the contract beyond minigrid (an Atari game), the reference's
         loop (goexplore.py `run_cycle`) over the game's own cells.
@@ -939,7 +950,6 @@ class GoExplore:
         parts = sim.cell_parts
         trace = Trace()  # each kept state's parent and the actions from it: the found paths
         found = problem.traced_discoveries(trace.path)
-        discovered = found.seen
         prior = self.prior
         if type(prior) in (FixedPrior, GameWeights):  # over the game's actions (`fit`)
             prior = GameWeights(prior.weights)
@@ -962,19 +972,46 @@ class GoExplore:
         lengths: list[int] = []
         cells_of: list = []
         selection = ArchiveWeights(self)
+        scored = parts is not None and (self.high_score_weight or self.low_score_weight)
+        by_place: dict[Any, list[tuple[int, int]]] = {}
+        # per missing neighbour (a cell not in the archive), the entries that count it, and
+        # whether it is their vertical one; the archive's range of x and y bins
+        waiting: dict[Any, list[tuple[int, bool]]] = {}
+        bounds: list[tuple[int, int]] = []
+        iteration = episodes = ended = 0
+        # the DONE cell's best score and length (the reference's Cell(): -inf, inf)
+        done_score, done_length = -math.inf, math.inf
+        # what a save does not hold: the rerun's own set-up (carrt.checkpoint)
+        externals = {"game": sim, "problem": problem, "planner": self, **problem.externals()}
+        saved = checkpoint.load(externals) if checkpoint is not None else None
+        if saved is not None:  # resumed at the batch boundary it was saved at
+            (
+                trace,
+                found,
+                archive,
+                states,
+                state_scores,
+                nodes,
+                lengths,
+                cells_of,
+                selection,
+                by_place,
+                waiting,
+                bounds,
+            ) = saved["archive"]
+            iteration, episodes, ended, done_score, done_length, steps_before = saved["counts"]
+            rng.bit_generator.state = saved["rng"]
+            problem.resume(saved["problem"])
+            prior.resume(saved["prior"])
+            sim.resume(saved["game"])
+        discovered = found.seen
         seen, chosen, since_new = selection.seen, selection.chosen, selection.since_new
         missing, missing_vertical, touch = (
             selection.missing,
             selection.missing_vertical,
             selection.touch,
         )
-        scored = parts is not None and (self.high_score_weight or self.low_score_weight)
         no_higher, no_lower = selection.no_higher, selection.no_lower
-        by_place: dict[Any, list[tuple[int, int]]] = {}
-        # per missing neighbour (a cell not in the archive), the entries that count it, and
-        # whether it is their vertical one; the archive's range of x and y bins
-        waiting: dict[Any, list[tuple[int, bool]]] = {}
-        bounds: list[tuple[int, int]] = []
         offsets = ((1, 0), (-1, 0), (0, 1), (0, -1))  # the last two vertical
 
         def count_neighbours(entry: int) -> None:
@@ -1040,15 +1077,13 @@ class GoExplore:
                 touch(known)
 
         root = problem.start
-        restore(root)
-        root_cell = sim.cell(root)
-        found.record(root_cell, 0, 0)
-        add(root_cell, root, 0, 0, current_score())
+        if saved is None:
+            restore(root)
+            root_cell = sim.cell(root)
+            found.record(root_cell, 0, 0)
+            add(root_cell, root, 0, 0, current_score())
 
-        iteration = episodes = ended = 0
         draws = 1 + 2 * explore_steps
-        # the DONE cell's best score and length (the reference's Cell(): -inf, inf)
-        done_score, done_length = -math.inf, math.inf
         while iteration < budget:
             # select `batch` cells from one set of weights (the reference's choose_cell), each
             # explored from the state it has now
@@ -1132,6 +1167,31 @@ class GoExplore:
                 for known in to_reset:
                     seen[known] = chosen[known] = since_new[known] = 0
                     touch(known)
+            if checkpoint is not None and iteration < budget and checkpoint.due():
+                search = {
+                    # the states' parents first (carrt.checkpoint.lineage)
+                    "lineage": sim.lineage(states),
+                    "archive": (
+                        trace,
+                        found,
+                        archive,
+                        states,
+                        state_scores,
+                        nodes,
+                        lengths,
+                        cells_of,
+                        selection,
+                        by_place,
+                        waiting,
+                        bounds,
+                    ),
+                    "counts": (iteration, episodes, ended, done_score, done_length, steps_before),
+                    "rng": rng.bit_generator.state,
+                    "problem": problem.run_state(),
+                    "prior": prior.run_state(),
+                    "game": sim.run_state(),
+                }
+                checkpoint.save(iteration, search, externals)
         if progress is not None:
             progress(iteration, len(found))
         sim.restore(root)

@@ -76,6 +76,13 @@ class Prior:
         cum = self.cumulative(node, state, iteration)
         return [cum[a] - (cum[a - 1] if a > 0 else 0.0) for a in actions]
 
+    def run_state(self) -> Any:
+        """What the prior holds of a run (carrt.checkpoint): nothing, for fixed weights."""
+        return None
+
+    def resume(self, state: Any) -> None:
+        """Put back a saved `run_state()`, after `start` on the resumed run's problem."""
+
     def stats(self) -> dict[str, Any]:
         """What the run's record gets from the prior (its extras), after the run."""
         return {}
@@ -498,6 +505,24 @@ class ClonedPrior(PolicyPrior):
         switched: pi_BC, which the paper's Algorithm 1 rolls out (line 4)."""
         return bisect_right(self._run.raw(node, state), u)  # raw[-1] is 1.0 exactly
 
+    def run_state(self) -> dict:
+        """The run's tables (each node's and each view's cloned probabilities) and counts."""
+        run = self._run
+        counts = ("unkept", "shared_hits", "misses", "inference_s")
+        return {
+            "by_node": run.by_node,
+            "by_view": run.by_view,
+            **{name: getattr(run, name) for name in counts},
+        }
+
+    def resume(self, state: dict) -> None:
+        run = self._run
+        # in place: the functions `start` bound read these very dicts
+        run.by_node.update(state["by_node"])
+        run.by_view.update(state["by_view"])
+        for name in ("unkept", "shared_hits", "misses", "inference_s"):
+            setattr(run, name, state[name])
+
     def stats(self) -> dict:
         meta = getattr(self.policy, "meta", {})
         return {
@@ -528,6 +553,13 @@ class StateClonedPrior(ClonedPrior):
     def start(self, problem: Problem) -> None:
         self._by_state: dict = {}
         super().start(problem)
+
+    def run_state(self) -> dict:
+        return {**super().run_state(), "by_state": self._by_state}
+
+    def resume(self, state: dict) -> None:
+        super().resume(state)
+        self._by_state.update(state["by_state"])
 
     def _bind(self, run: _RunViews) -> dict:
         functions = super()._bind(run)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from carrt.checkpoint import Checkpoint
 from carrt.games.contract import ATARI, MINIGRID
 from carrt.games.weights import GameWeights
 from carrt.planners.base import (
@@ -90,6 +91,11 @@ class RRT:
     # it samples points of the game's plane: a game must give a position (carrt.games.contract)
     needs_position = True
 
+    def resumable(self, problem: Problem) -> bool:
+        """Whether a run on `problem` can save and resume its search (carrt.checkpoint): on
+        every game, but with planted bugs (minigrid's), whose monitor is not saved."""
+        return problem.monitor is None
+
     def games(self) -> tuple[str, ...]:
         """The game kinds it runs on (carrt.games.contract): every game with carrt's priors and
         seeders (fixed weights or a cloned policy, which reads the game's
@@ -107,31 +113,47 @@ class RRT:
         budget: int,
         stop_at_saturation: bool = True,
         progress: Progress | None = None,
+        checkpoint: Checkpoint | None = None,
     ) -> ExplorationResult:
         budget = check_budget(budget)
         sim = problem.sim
-        steps_before = sim.steps
         prior = fit_prior(self.prior, getattr(sim, "n_actions", N_ACTIONS), self.name)
         sampler = self.sampler
-        self.nearest.clear()
-        tree, found = Tree(self.nearest, self.dedupe), problem.discoveries()
         cell = problem.cell  # the coverage unit (minigrid: the position)
+        # what a save does not hold: the rerun's own set-up (carrt.checkpoint)
+        externals = {"game": sim, "problem": problem, "planner": self, **problem.externals()}
+        saved = checkpoint.load(externals) if checkpoint is not None else None
+        if saved is None:
+            steps_before = sim.steps
+            self.nearest.clear()
+            tree, found = Tree(self.nearest, self.dedupe), problem.discoveries()
 
-        # visited <- {initial_config}
-        root = problem.start
-        sim.restore(root)
-        tree.add(root, parent=-1)
-        found.record(cell(root), 0)
-        if problem.monitor is not None:
-            problem.monitor.check(root, 0, list)
-        prior.start(problem)  # before seeding: a seeder may draw from the prior
-        sampler.start(problem)
-        # seed the tree: a demonstration's states, or the cloned policy's rollouts
-        extras = self.seeder.seed(tree, problem, rng, found)
-        positions_seeded = len(found)
+            # visited <- {initial_config}
+            root = problem.start
+            sim.restore(root)
+            tree.add(root, parent=-1)
+            found.record(cell(root), 0)
+            if problem.monitor is not None:
+                problem.monitor.check(root, 0, list)
+            prior.start(problem)  # before seeding: a seeder may draw from the prior
+            sampler.start(problem)
+            # seed the tree: a demonstration's states, or the cloned policy's rollouts
+            extras = self.seeder.seed(tree, problem, rng, found)
+            positions_seeded = len(found)
+            iteration = 0
+        else:  # resumed at the block boundary it was saved at
+            prior.start(problem)
+            sampler.start(problem)
+            tree, found = saved["tree"], saved["found"]
+            steps_before, extras = saved["steps_before"], saved["extras"]
+            positions_seeded, iteration = saved["positions_seeded"], saved["iteration"]
+            rng.bit_generator.state = saved["rng"]
+            problem.resume(saved["problem"])
+            prior.resume(saved["prior"])
+            sim.resume(saved["game"])
 
         # RRT(env, visited)
-        nearest, states = self.nearest.nearest, tree.states
+        nearest, states = tree.index.nearest, tree.states
         restore, step, snapshot, draw = sim.restore, sim.step, sim.snapshot, prior.draw
         add, record = tree.add, found.record
         # Planted bugs (Problem.monitor): checked on every new node; with them, a run stops once
@@ -139,7 +161,6 @@ class RRT:
         monitor = problem.monitor
         check = monitor.check if monitor is not None else None
         stop_saturated = stop_at_saturation and monitor is None
-        iteration = 0
         if monitor is None:
             done = stop_at_saturation and found.saturated
         else:
@@ -175,6 +196,22 @@ class RRT:
                             break
             if progress is not None:
                 progress(iteration, len(found))
+            if checkpoint is not None and not done and iteration < budget and checkpoint.due():
+                search = {
+                    # the states' parents first (carrt.checkpoint.lineage)
+                    "lineage": sim.lineage(states),
+                    "tree": tree,
+                    "found": found,
+                    "iteration": iteration,
+                    "steps_before": steps_before,
+                    "extras": extras,
+                    "positions_seeded": positions_seeded,
+                    "rng": rng.bit_generator.state,
+                    "problem": problem.run_state(),
+                    "prior": prior.run_state(),
+                    "game": sim.run_state(),
+                }
+                checkpoint.save(iteration, search, externals)
 
         return ExplorationResult(
             discoveries=found.rows,
