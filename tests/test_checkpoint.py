@@ -183,20 +183,26 @@ def _run_until_saved(command: list[str], save: Path, after: int | None) -> subpr
     raise AssertionError(f"the run saved nothing past {after}: {err.decode()[-2000:]}")
 
 
+def readme_command() -> list[str]:
+    """The overrides of the README's "Long runs survive interruption" command."""
+    text = (ROOT / "README.md").read_text()
+    section = text.split("### Long runs survive interruption", 1)[1].split("\n#", 1)[0]
+    (line,) = [x for x in section.split("```")[1].splitlines() if x.startswith("python -m")]
+    return line.split()[3:]
+
+
 def test_a_killed_run_resumes_from_its_last_save(tmp_path):
-    """The command line a tester runs, interrupted three ways in turn, each time run again."""
+    """The README's command, at a small budget and saving at every batch (of 5 explorations),
+    interrupted three ways in turn, each time run again."""
     run_dir = tmp_path / "run"
-    command = [
-        sys.executable,
-        "-m",
-        "carrt.run",
-        "env=atari",
-        "planner=rrt",
+    overrides = [
+        *(o for o in readme_command() if not o.startswith(("budget=", "hydra.run.dir="))),
         "budget=21000",
+        "planner.batch=5",
         "checkpoint_every_s=0",
         "progress=false",
-        f"hydra.run.dir={run_dir}",
     ]
+    command = [sys.executable, "-m", "carrt.run", *overrides, f"hydra.run.dir={run_dir}"]
     save = run_dir / checkpoint.FILE
     after = None
     for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGKILL):
@@ -214,5 +220,5 @@ def test_a_killed_run_resumes_from_its_last_save(tmp_path):
     assert done.returncode == 0, done.stderr
     assert f"resuming from {save}" in done.stderr
     assert not save.exists()
-    carrt_run.run(config(*command[3:-1]), tmp_path / "whole")
+    carrt_run.run(config(*overrides), tmp_path / "whole")
     assert outcome(run_dir) == outcome(tmp_path / "whole")
