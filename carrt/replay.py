@@ -105,7 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m carrt.replay", description=__doc__.split("\n")[0]
     )
-    parser.add_argument("run_dir", type=Path, help="a run dir (its run.json)")
+    parser.add_argument(
+        "run_dir", type=Path, help="a run dir (its run.json); with --cell all, or a dir of runs"
+    )
     parser.add_argument("--bug", help="replay only this bug (its name in run.json's bugs)")
     parser.add_argument("--gif", type=Path, help="write the path as an animated GIF here")
     parser.add_argument("--cell", help="an Atari run's found cell to replay, or all")

@@ -317,6 +317,40 @@ def test_every_found_cell_replays_through_gymnasium(tmp_path, capsys, overrides)
     assert "nowhere" in capsys.readouterr().err
 
 
+def test_a_dir_of_runs_replays_every_found_cell(tmp_path, capsys):
+    """python -m carrt.replay SWEEP_DIR --cell all: every game run under the dir, each found
+    cell's path through gymnasium, and the share reached; a path that does not reach its cell
+    is named, and fails the replay."""
+    import pyarrow.parquet as pq
+
+    from carrt.replay import main as replay
+
+    sweep = tmp_path / "sweep"
+    runs = [
+        run(cfg("planner=rrt"), sweep / "montezuma" / "rrt"),
+        run(cfg("planner=go_explore_ref_montezuma", "budget=600"), sweep / "montezuma" / "ge"),
+        run(cfg("planner=rrt", "env.game=Venture", "cell=room"), sweep / "venture" / "rrt"),
+    ]
+    total = sum(r["positions_found"] for r in runs)
+    assert replay([str(sweep), "--cell", "all"]) == 0
+    assert f"3 game runs under {sweep}: {total} of {total} found cells (100.0%)" in (
+        capsys.readouterr().out
+    )
+    # one cell's path emptied: the start is not that cell, and the replay says which
+    found = sweep / "montezuma" / "rrt" / records.DISCOVERIES
+    table = pq.read_table(found).to_pandas()
+    last = len(table) - 1
+    paths = [list(p) for p in table["path"]]
+    paths[last] = []
+    records.write_cells(found, list(zip(table["iteration"], table["cell"], strict=True)), paths)
+    assert replay([str(sweep), "--cell", "all"]) == 1
+    captured = capsys.readouterr()
+    assert f"FAILED {sweep / 'montezuma' / 'rrt'}: cell {table.at[last, 'cell']}" in captured.err
+    assert f"{total - 1} of {total} found cells" in captured.out
+    assert replay([str(sweep), "--cell", table.at[0, "cell"]]) == 2
+    assert "a dir of runs replays with --cell all" in capsys.readouterr().err
+
+
 def test_the_aggregate_reads_a_games_runs_apart(tmp_path):
     """A run without ground truth goes to the game tables (tests/test_atari_analysis.py), not
     to the minigrid ones."""
