@@ -568,6 +568,42 @@ def press(page, key: str, steps: int) -> None:
     page.wait_for_function(f"window.carrtSteps === {steps}", timeout=60_000)
 
 
+# the page's marks of a key press (window.carrtMarks), in order, and what lies between each
+# and the one before it
+PHASES = (
+    ("handler", "to the keydown handler"),
+    ("dequeued", "queued"),
+    ("sent", "to fetch"),
+    ("answered", "round trip to the server"),
+    ("parsed", "reading the JSON"),
+    ("drawn", "drawing the frames"),
+    ("shown", "the counters and details"),
+    ("loaded", "decoding img frames"),
+    ("frame", "waiting for the next frame"),
+)
+
+
+def latency_report(page, before: int, label: str) -> str:
+    """The median of the key presses' latencies since press `before`, and where it goes."""
+    latencies = page.evaluate("window.carrtLatencies")[before:]
+    served = page.evaluate("window.carrtServerMs")[before:]
+    marks = page.evaluate("window.carrtMarks")[before:]
+    assert len(latencies) == len(served) == len(marks) == 100
+    parts = []
+    last = "event"
+    for mark, what in PHASES:
+        parts.append(f"{what} {statistics.median(m[mark] - m[last] for m in marks):.1f}")
+        last = mark
+    rendering = [m["painted"] - m["frame"] for m in marks if "painted" in m]
+    parts.append(f"then the frame's rendering {statistics.median(rendering):.1f}")
+    return (
+        f"\n{label}: key press to updated frame, median of {len(latencies)} presses: "
+        f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
+        f"max {max(latencies):.1f}; the server's share: median "
+        f"{statistics.median(served):.1f} ms)\n  medians, ms: " + ", ".join(parts)
+    )
+
+
 def save_screenshot(page, path: Path) -> None:
     """The README's picture of the page; rewritten only when its pixels change."""
     from PIL import Image
@@ -655,16 +691,8 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
         key = "ArrowLeft" if i % 2 == 0 else "ArrowRight"
         expected.append(KEYS[key])
         press(page, key, len(expected))
-    latencies = page.evaluate("window.carrtLatencies")[before:]
-    served = page.evaluate("window.carrtServerMs")[before:]
-    assert len(latencies) == 100 == len(served)
     with capsys.disabled():
-        print(
-            f"\nrecorder: key press to updated frame, median of {len(latencies)} presses: "
-            f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
-            f"max {max(latencies):.1f}; the server's share: median "
-            f"{statistics.median(served):.1f} ms)"
-        )
+        print(latency_report(page, before, "recorder"))
     view = decode(page.evaluate("document.getElementById('frame-view').toDataURL()"))
 
     page.click("#finish")

@@ -9,7 +9,6 @@ import base64
 import itertools
 import shlex
 import signal
-import statistics
 import subprocess
 import sys
 import warnings
@@ -26,6 +25,7 @@ from test_record_web import (
     browser,
     decode,
     env_vars,
+    latency_report,
     open_page,
     post,
     readme_commands,
@@ -339,16 +339,8 @@ def test_an_atari_demonstration_played_in_chromium(browser, montezuma, tmp_path,
         key = "ArrowUp" if i % 2 == 0 else "ArrowDown"  # up and down the ladder
         expected.append(names.index(key.removeprefix("Arrow").upper()))
         press(page, key, len(expected))
-    latencies = page.evaluate("window.carrtLatencies")[before:]
-    served = page.evaluate("window.carrtServerMs")[before:]
-    assert len(latencies) == 100 == len(served)
     with capsys.disabled():
-        print(
-            f"\nrecorder, Atari: key press to updated frame, median of {len(latencies)} "
-            f"presses: {statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
-            f"max {max(latencies):.1f}; the server's share: median "
-            f"{statistics.median(served):.1f} ms)"
-        )
+        print(latency_report(page, before, "recorder, Atari"))
     screen = decode(page.evaluate("document.getElementById('frame-map').toDataURL()"))
     view = decode(page.evaluate("document.getElementById('frame-view').toDataURL()"))
 

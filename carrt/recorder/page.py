@@ -93,17 +93,21 @@ const tiles = new Map();  // tile index -> its decoded image
 const drawn = new Map();  // frame id -> the tile indices its canvas shows
 window.carrtLatencies = [];
 window.carrtServerMs = [];
+window.carrtMarks = [];
 window.carrtSteps = -1;
 
-async function post(name, body) {
+async function post(name, body, marks) {
+  if (marks) marks.sent = performance.now();
   const response = await fetch(`/api/${name}?token=${encodeURIComponent(token)}`, {
     method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body),
   });
+  if (marks) marks.answered = performance.now();
   let data = null;
   try { data = await response.json(); } catch (e) { data = {error: `HTTP ${response.status}`}; }
   if (!response.ok) throw new Error(data.error || `HTTP ${response.status}`);
   const timing = /dur=([0-9.]+)/.exec(response.headers.get("Server-Timing") || "");
   if (timing && name === "key") window.carrtServerMs.push(parseFloat(timing[1]));
+  if (marks) marks.parsed = performance.now();
   return data;
 }
 
@@ -187,7 +191,7 @@ function paint(id, frame) {
   drawn.set(id, frame.cells);
 }
 
-async function show(state) {
+async function show(state, marks) {
   const loads = [];
   const fresh = Object.entries(state.tiles);
   const images = await Promise.all(fresh.map(([, src]) => decoded(src)));
@@ -204,6 +208,7 @@ async function show(state) {
       paint(id, frame);
     }
   }
+  if (marks) marks.drawn = performance.now();
   steps = state.steps;
   text("steps", steps);
   text("found", state.status.found);
@@ -216,8 +221,20 @@ async function show(state) {
   $("undo").disabled = finished || steps === 0;
   $("finish").disabled = finished || steps === 0;
   if (state.finished) done(state.finished);
+  if (marks) marks.shown = performance.now();
   await Promise.all(loads);
-  await new Promise((resolve) => requestAnimationFrame(() => resolve()));
+  if (marks) marks.loaded = performance.now();
+  await new Promise((resolve) => requestAnimationFrame(() => {
+    if (marks) {
+      marks.frame = performance.now();
+      // a task queued from within the frame's rAF runs once its rendering (style, layout,
+      // paint) is done
+      const channel = new MessageChannel();
+      channel.port1.onmessage = () => { marks.painted = performance.now(); };
+      channel.port2.postMessage(0);
+    }
+    resolve();
+  }));
   window.carrtSteps = steps;
 }
 
@@ -242,9 +259,16 @@ async function pump() {
     try {
       const body = {session: session, step: steps};
       if (item.kind === "key") body.key = item.key;
-      const state = await post(item.kind, body);
-      await show(state);
-      if (item.t0 !== undefined) window.carrtLatencies.push(performance.now() - item.t0);
+      const marks = item.t0 === undefined ? null : {event: item.t0, handler: item.t1};
+      if (marks) marks.dequeued = performance.now();
+      const state = await post(item.kind, body, marks);
+      await show(state, marks);
+      if (marks) {
+        const end = performance.now();
+        window.carrtLatencies.push(end - item.t0);
+        marks.end = end;
+        window.carrtMarks.push(marks);
+      }
       text("error", "");
     } catch (err) {
       queue.length = 0;  // keys pressed after a refusal were pressed on a view that is stale
@@ -276,7 +300,7 @@ document.addEventListener("keydown", (e) => {
     key = chordKeys.filter((k) => held.has(k)).join("+");
   }
   if (e.repeat && queue.length) return;  // a held key does not pile up steps
-  send("key", {key: key, t0: e.timeStamp});
+  send("key", {key: key, t0: e.timeStamp, t1: performance.now()});
 });
 document.addEventListener("keyup", (e) => { held.delete(e.key); });
 // keys released while the page had no focus send it no keyup
