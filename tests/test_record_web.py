@@ -28,14 +28,15 @@ import pytest
 with warnings.catch_warnings():  # starlette's note on httpx, which its client still runs on
     warnings.simplefilter("ignore")
     from starlette.testclient import TestClient
+from starlette.websockets import WebSocketDisconnect
 
 from carrt import record
 from carrt.demos import DEMO_INSTANCE, load_demo
 from carrt.recorder.cli import run_overrides
 from carrt.recorder.games import MinigridGame, make_game
 from carrt.recorder.journal import Journal, JournalError, hold
-from carrt.recorder.recording import Recording
-from carrt.recorder.server import build_app
+from carrt.recorder.recording import Recording, as_json
+from carrt.recorder.server import BINARY_FRAME, build_app
 from carrt.state import DONE, DROP, FORWARD, LEFT, PICKUP, RIGHT, TOGGLE
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -174,6 +175,88 @@ def start(client):
     answer = post(client, "start", {"session": None})
     assert answer.status_code == 200, answer.text
     return answer.json()["session"]
+
+
+def unpack(data: bytes) -> tuple[dict, dict[str, np.ndarray]]:
+    """The page's websocket answer: its head, and the arrays of the pixels it points to (by
+    where they stand: "frames.<name>", "tiles.<index>")."""
+    length = int.from_bytes(data[:4], "little")
+    head = json.loads(data[4 : 4 + length])
+    body = np.frombuffer(data[4 + length :], dtype=np.uint8)
+    arrays = {}
+    for where in ("frames", "tiles"):
+        for name, p in head.get(where, {}).items():
+            if "pixels" in p:
+                n = p["width"] * p["height"] * 3
+                raw = body[p["pixels"] : p["pixels"] + n]
+                arrays[f"{where}.{name}"] = raw.reshape(p["height"], p["width"], 3)
+    return head, arrays
+
+
+def socket_send(ws, name: str, body) -> tuple[dict, dict[str, np.ndarray]]:
+    ws.send_text(f"{name} {body if isinstance(body, str) else json.dumps(body)}")
+    return unpack(ws.receive_bytes())
+
+
+def test_the_pages_websocket_plays_the_http_messages_with_raw_pixels(served):
+    """The page's messages over its websocket: the same answers as by HTTP, the tiles and
+    frames as raw pixels after the head, and the same refusals (each changing nothing)."""
+    recording, client = served
+    with client.websocket_connect(f"/api/socket?token={TOKEN}") as ws:
+        head, arrays = socket_send(ws, "start", {"session": None})
+        assert head["code"] == 200 and head["steps"] == 0 and head["title"].startswith(DUAL)
+        session = head["session"]
+        tiles = recording.game.tiles
+        assert len(tiles) == len(head["tiles"]) > 0
+        assert all(np.array_equal(arrays[f"tiles.{i}"], t) for i, t in enumerate(tiles))
+        held = len(tiles)
+        head, arrays = socket_send(ws, "key", {"session": session, "key": "ArrowUp", "step": 0})
+        assert head["code"] == 200 and head["steps"] == 1 and head["served_ms"] >= 0
+        assert recording.journal.actions == [FORWARD]
+        # only the tiles the page does not hold yet
+        assert sorted(map(int, head["tiles"])) == list(range(held, len(tiles)))
+        assert all(np.array_equal(arrays[f"tiles.{i}"], tiles[int(i)]) for i in head["tiles"])
+        by_http = as_json(recording.state())
+        assert {k: head[k] for k in ("steps", "status", "frames", "ended")} == {
+            k: by_http[k] for k in ("steps", "status", "frames", "ended")
+        }
+        journal = recording.journal.path.read_bytes()
+        refusals = [
+            ("key", "{not json", 400, "not JSON"),
+            ("teleport", "{}", 400, "unknown message 'teleport'"),
+            ("key", {"session": session, "key": "q", "step": 1}, 400, "plays no action"),
+            ("key", {"session": session, "key": "ArrowUp", "step": 0}, 409, "reload"),
+            ("key", {"session": "another", "key": "ArrowUp", "step": 1}, 409, "one recording"),
+        ]
+        for name, body, code, names in refusals:
+            head, arrays = socket_send(ws, name, body)
+            assert head["code"] == code and names in head["error"] and not arrays, head
+        ws.send_bytes(b"key {}")
+        head, _ = unpack(ws.receive_bytes())
+        assert head["code"] == 400 and head["error"] == BINARY_FRAME
+        assert recording.journal.path.read_bytes() == journal and recording.steps == 1
+        head, _ = socket_send(ws, "undo", {"session": session, "step": 1})
+        assert head["code"] == 200 and head["steps"] == 0 and recording.journal.actions == []
+
+
+def test_a_websocket_without_the_token_or_from_another_origin_is_refused(served):
+    recording, client = served
+    for query in ("", "?token=", "?token=wrong"):
+        with pytest.raises(WebSocketDisconnect) as refused:
+            with client.websocket_connect(f"/api/socket{query}"):
+                pass
+        assert refused.value.code == 1008
+    # another page (any site the tester has open reaches 127.0.0.1 too), the token guessed
+    for origin in ("http://elsewhere.example", "http://testserver.example", "null"):
+        with pytest.raises(WebSocketDisconnect):
+            with client.websocket_connect(f"/api/socket?token={TOKEN}", headers={"origin": origin}):
+                pass
+    assert recording.session is None
+    with client.websocket_connect(
+        f"/api/socket?token={TOKEN}", headers={"origin": "http://testserver"}
+    ) as ws:
+        head, _ = socket_send(ws, "start", {"session": None})
+        assert head["code"] == 200 and recording.session == head["session"]
 
 
 def test_every_request_without_the_token_gets_a_403(served):
@@ -341,6 +424,19 @@ def test_bad_input_gets_one_message_and_writes_nothing(
     assert record.main(argv) == 2
     err = capsys.readouterr().err
     assert message in err, err
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_missing_websocket_library_is_named_before_anything_is_written(
+    tmp_path, monkeypatch, capsys
+):
+    import carrt.recorder.cli as cli
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(cli, "find_spec", lambda name: None if name == "wsproto" else object())
+    assert record.main(["--web", "env=dual_hallway"]) == 2
+    err = capsys.readouterr().err
+    assert "needs wsproto" in err and "make setup" in err, err
     assert not any(tmp_path.iterdir())
 
 
@@ -573,9 +669,9 @@ def press(page, key: str, steps: int) -> None:
 PHASES = (
     ("handler", "to the keydown handler"),
     ("dequeued", "queued"),
-    ("sent", "to fetch"),
-    ("answered", "round trip to the server"),
-    ("parsed", "reading the JSON"),
+    ("sent", "to the websocket"),
+    ("answered", "the round trip (the server's share in it)"),
+    ("parsed", "reading the answer's head"),
     ("drawn", "drawing the frames"),
     ("shown", "the counters and details"),
     ("loaded", "decoding img frames"),
@@ -594,8 +690,10 @@ def latency_report(page, before: int, label: str) -> str:
     for mark, what in PHASES:
         parts.append(f"{what} {statistics.median(m[mark] - m[last] for m in marks):.1f}")
         last = mark
+    # past the latency's end: the frame's style, layout, paint and commit, which the page's
+    # marks see end (a task queued from its requestAnimationFrame callback)
     rendering = [m["painted"] - m["frame"] for m in marks if "painted" in m]
-    parts.append(f"then the frame's rendering {statistics.median(rendering):.1f}")
+    parts.append(f"then that frame's rendering {statistics.median(rendering):.1f}")
     return (
         f"\n{label}: key press to updated frame, median of {len(latencies)} presses: "
         f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
@@ -675,9 +773,12 @@ def test_a_demonstration_played_in_chromium(browser, tmp_path, capsys):
     assert "one recording per server" in stranger.inner_text("#error")
     assert server.state()["steps"] == len(expected)
 
-    # killed mid-recording: the journal holds every step the page showed
+    # killed mid-recording: the journal holds every step the page showed, and the page says how
+    # to go on
     server.kill(signal.SIGKILL)
     assert Journal.open(server.journal).actions == expected
+    page.wait_for_function("document.getElementById('error').textContent.includes('--resume')")
+    assert page.is_disabled("#undo") and page.is_disabled("#finish")
     resumed = Server(["--resume", str(server.journal)], tmp_path)
     page = open_page(browser, resumed.url)
     assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost

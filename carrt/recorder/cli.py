@@ -7,6 +7,7 @@ import re
 import shlex
 import sys
 import time
+from importlib.util import find_spec
 from pathlib import Path
 from typing import Any
 
@@ -186,6 +187,11 @@ def _main(ns, overrides: list[str]) -> int:
         port = ns.port if ns.port is not None else 0
         if not 0 <= port <= 65535:
             raise UsageError(f"--port {port} is not a port: give 1-65535, or 0 for a free one")
+        if find_spec("wsproto") is None:  # uvicorn's websocket, which the page talks over
+            raise UsageError(
+                "the browser recorder needs wsproto, one of carrt's dependencies "
+                "(pyproject.toml): `make setup` installs them, or `pip install wsproto`"
+            )
         if ns.resume is not None:
             journal, game = open_journal(ns.resume, overrides, "--resume")
             if journal.finished is not None:

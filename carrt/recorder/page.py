@@ -4,11 +4,18 @@ beside the package's code, nothing fetched from elsewhere).
 The script knows no game: the legend, the key map and the frames to show come from the start
 message's answer. A chord binding's keys combine: a key press sends every chord key then held,
 in the legend's order, joined by "+" (Atari's joystick and fire), and the server reads the
-action off them. It sends one message at a time, each with the number of steps it has shown,
-and queues the keys pressed meanwhile. `window.carrtLatencies` holds, per key press, the
-milliseconds from the key's event to the new frames decoded and painted, and
-`window.carrtServerMs` the server's share of each (its Server-Timing header); the browser test
-reads them.
+action off them. It sends one message at a time over its websocket (carrt/recorder/server.py),
+each with the number of steps it has shown, and queues the keys pressed meanwhile.
+
+An answer's pixels come raw after its JSON head: a tile becomes an ImageData once, put into
+its cells' places, a frame sent as pixels is put whole, all in the message's handler (no image
+to decode, no await before the drawing); the counters and texts are written only when they
+change, so that a key press lays out nothing else. `window.carrtLatencies` holds, per key
+press, the milliseconds from the key's event to the start of the first frame after the new
+frames were drawn (its requestAnimationFrame callback), `window.carrtServerMs` the server's
+share of each, and `window.carrtMarks` each press's marks along the way (performance.now():
+the handler, sent, answered, parsed, drawn, shown, loaded, frame, and painted, once that
+frame's rendering is done); the browser test reads them.
 """
 
 PAGE = r"""<!doctype html>
@@ -85,33 +92,83 @@ const token = new URLSearchParams(location.search).get("token") || "";
 const storeKey = "carrt-recorder-session-" + token;
 const $ = (id) => document.getElementById(id);
 let session = null, steps = 0, finished = false, busy = false;
+let socket = null, answer = null;  // the page's websocket; the message awaiting its answer
+let journalPath = "";
+const utf8 = new TextDecoder();
 const queue = [];
 const keymap = new Map();
 const chordKeys = [];  // the chord keys in the legend's order
 const held = new Set();  // the chord keys held now
-const tiles = new Map();  // tile index -> its decoded image
+const tiles = new Map();  // tile index -> its ImageData
 const drawn = new Map();  // frame id -> the tile indices its canvas shows
 window.carrtLatencies = [];
 window.carrtServerMs = [];
 window.carrtMarks = [];
 window.carrtSteps = -1;
 
-async function post(name, body, marks) {
-  if (marks) marks.sent = performance.now();
-  const response = await fetch(`/api/${name}?token=${encodeURIComponent(token)}`, {
-    method: "POST", headers: {"Content-Type": "application/json"}, body: JSON.stringify(body),
+function closed() {
+  return "the connection to the recorder closed (was it stopped?): every step this page " +
+    "showed is in its journal; `python -m carrt.record --resume " + journalPath + "` " +
+    "continues it, at the URL it prints";
+}
+
+function connect() {
+  return new Promise((resolve, reject) => {
+    const scheme = location.protocol === "https:" ? "wss:" : "ws:";
+    const address = `${scheme}//${location.host}/api/socket?token=${encodeURIComponent(token)}`;
+    let opened = false;
+    socket = new WebSocket(address);
+    socket.binaryType = "arraybuffer";
+    socket.onopen = () => { opened = true; resolve(); };
+    socket.onmessage = (e) => {
+      const waiting = answer;
+      answer = null;
+      if (waiting) waiting.resolve(e.data);
+    };
+    socket.onclose = () => {
+      if (!opened) {
+        reject(new Error("the recorder refused this page's connection, or is not running: " +
+          "open the URL the recorder printed"));
+      }
+      if (answer) { answer.reject(new Error(closed())); answer = null; }
+      if (session !== null && !finished) {  // a recording in progress: nothing more to send
+        session = null;
+        queue.length = 0;
+        $("undo").disabled = true;
+        $("finish").disabled = true;
+        text("error", closed());
+      }
+    };
   });
+}
+
+async function post(name, body, marks) {
+  // a text frame, the message's name, a space and its JSON body; the answer, a binary frame
+  // (the length of its JSON head, the head, then the pixels the head points into)
+  if (!socket || socket.readyState !== WebSocket.OPEN) throw new Error(closed());
+  const reply = new Promise((resolve, reject) => { answer = {resolve, reject}; });
+  if (marks) marks.sent = performance.now();
+  socket.send(name + " " + JSON.stringify(body));
+  const buffer = await reply;
   if (marks) marks.answered = performance.now();
-  let data = null;
-  try { data = await response.json(); } catch (e) { data = {error: `HTTP ${response.status}`}; }
-  if (!response.ok) throw new Error(data.error || `HTTP ${response.status}`);
-  const timing = /dur=([0-9.]+)/.exec(response.headers.get("Server-Timing") || "");
-  if (timing && name === "key") window.carrtServerMs.push(parseFloat(timing[1]));
+  const length = new DataView(buffer).getUint32(0, true);
+  const data = JSON.parse(utf8.decode(new Uint8Array(buffer, 4, length)));
+  if (data.code !== 200) throw new Error(data.error || `refused (${data.code})`);
+  data.body = new Uint8Array(buffer, 4 + length);
+  if (name === "key") window.carrtServerMs.push(data.served_ms);
   if (marks) marks.parsed = performance.now();
   return data;
 }
 
-function text(id, value) { $(id).textContent = value; }
+function text(id, value) {  // written only when it changes: an unchanged one lays out nothing
+  const element = $(id), now = String(value);
+  if (element.textContent !== now) element.textContent = now;
+}
+
+const written = new Map();  // element id -> the HTML it was last given
+function html(id, value) {
+  if (written.get(id) !== value) { $(id).innerHTML = value; written.set(id, value); }
+}
 
 function kbd(names) {
   const escape = (n) => n.replace(/&/g, "&amp;").replace(/</g, "&lt;");
@@ -121,6 +178,7 @@ function kbd(names) {
 function setup(state) {
   text("title", state.title);
   text("journal", state.journal);
+  journalPath = state.journal;
   const frames = $("frames");
   frames.innerHTML = "";
   for (const [id, caption, width, height] of state.frames_shown) {
@@ -148,31 +206,29 @@ function setup(state) {
     rows += `<tr><td>${kbd([keys])}</td><td>${what}</td></tr>`;
   }
   rows += `<tr><td>${kbd(["Backspace", "Ctrl+Z"])}</td><td>undo the last step</td></tr>`;
-  $("legend").innerHTML = rows;
+  html("legend", rows);
 }
 
-async function decoded(src) {
-  const img = new Image();
-  img.src = src;
-  await img.decode();
-  return img;
-}
-
-function paintPixels(id, frame) {
-  // raw RGB, three bytes a pixel in base64: no image to decode
-  const canvas = $("frame-" + id);
-  const w = frame.width, h = frame.height;
-  if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
-  const raw = atob(frame.rgb);
+function imageOf(pixels, body) {
+  // raw RGB, three bytes a pixel, at its offset in the answer's body
+  const w = pixels.width, h = pixels.height;
   const image = new ImageData(w, h);
   const data = image.data;
-  for (let i = 0, j = 0; j < raw.length; i += 4, j += 3) {
-    data[i] = raw.charCodeAt(j);
-    data[i + 1] = raw.charCodeAt(j + 1);
-    data[i + 2] = raw.charCodeAt(j + 2);
+  for (let i = 0, j = pixels.pixels; i < 4 * w * h; i += 4, j += 3) {
+    data[i] = body[j];
+    data[i + 1] = body[j + 1];
+    data[i + 2] = body[j + 2];
     data[i + 3] = 255;
   }
-  canvas.getContext("2d").putImageData(image, 0, 0);
+  return image;
+}
+
+function paintPixels(id, frame, body) {
+  const canvas = $("frame-" + id);
+  if (canvas.width !== frame.width || canvas.height !== frame.height) {
+    canvas.width = frame.width; canvas.height = frame.height;
+  }
+  canvas.getContext("2d").putImageData(imageOf(frame, body), 0, 0);
 }
 
 function paint(id, frame) {
@@ -183,27 +239,26 @@ function paint(id, frame) {
     canvas.width = w * s; canvas.height = frame.height * s; before = null;
   }
   const ctx = canvas.getContext("2d");
-  ctx.imageSmoothingEnabled = false;
   frame.cells.forEach((tile, k) => {
     if (before && before[k] === tile) return;
-    ctx.drawImage(tiles.get(tile), (k % w) * s, Math.floor(k / w) * s);
+    ctx.putImageData(tiles.get(tile), (k % w) * s, Math.floor(k / w) * s);
   });
   drawn.set(id, frame.cells);
 }
 
 async function show(state, marks) {
   const loads = [];
-  const fresh = Object.entries(state.tiles);
-  const images = await Promise.all(fresh.map(([, src]) => decoded(src)));
-  fresh.forEach(([index, ], n) => tiles.set(Number(index), images[n]));
+  for (const [index, pixels] of Object.entries(state.tiles)) {
+    tiles.set(Number(index), imageOf(pixels, state.body));
+  }
   for (const [id, frame] of Object.entries(state.frames)) {
     if (!$("frame-" + id)) continue;
     if ("png" in frame) {
       const img = $("frame-" + id);
       img.src = frame.png;
       loads.push(img.decode().catch(() => {}));
-    } else if ("rgb" in frame) {
-      paintPixels(id, frame);
+    } else if ("pixels" in frame) {
+      paintPixels(id, frame, state.body);
     } else {
       paint(id, frame);
     }
@@ -213,13 +268,15 @@ async function show(state, marks) {
   text("steps", steps);
   text("found", state.status.found);
   text("total", state.status.total ?? "");
-  $("of").style.display = state.status.total === null ? "none" : "";
+  const of = state.status.total === null ? "none" : "";
+  if ($("of").style.display !== of) $("of").style.display = of;
   text("unit", state.status.unit);
-  $("details").innerHTML = state.status.details
-    .map(([k, v]) => `<tr><td class="muted">${k}</td><td>${v}</td></tr>`).join("");
+  html("details", state.status.details
+    .map(([k, v]) => `<tr><td class="muted">${k}</td><td>${v}</td></tr>`).join(""));
   text("ended", state.ended ? `The episode has ended (${state.ended}): undo, or finish.` : "");
-  $("undo").disabled = finished || steps === 0;
-  $("finish").disabled = finished || steps === 0;
+  const idle = finished || steps === 0;
+  if ($("undo").disabled !== idle) $("undo").disabled = idle;
+  if ($("finish").disabled !== idle) $("finish").disabled = idle;
   if (state.finished) done(state.finished);
   if (marks) marks.shown = performance.now();
   await Promise.all(loads);
@@ -328,6 +385,7 @@ $("finish").addEventListener("click", (e) => {
 
 (async () => {
   try {
+    await connect();
     const state = await post("start", {session: localStorage.getItem(storeKey)});
     session = state.session;
     localStorage.setItem(storeKey, session);

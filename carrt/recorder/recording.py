@@ -4,6 +4,11 @@ Apart from HTTP: the server hands each message's name and body here and sends ba
 out (a state, or a refusal with its status). Every message is checked whole before anything
 changes, so a refused one changes nothing, in memory or on disk.
 
+A state holds its pixels (the frames sent as pixels, the new tiles) as `Pixels`, which each
+transport encodes its own way: `as_json` for the HTTP routes (base64 pixels, tiles as PNG
+images), `as_binary` for the page's websocket (a JSON head, then the raw pixels it points
+into: nothing to encode on the server, nothing to decode as an image in the page).
+
 Messages (JSON objects; `step` is how many steps the page has shown, so that a message sent
 twice, or from a page that missed a step, is refused instead of played again):
 
@@ -18,6 +23,8 @@ from __future__ import annotations
 import base64
 import json
 import secrets
+import struct
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -95,6 +102,58 @@ def parse(name: str, body: bytes) -> dict[str, Any]:
 
 def data_url(png: bytes) -> str:
     return "data:image/png;base64," + base64.b64encode(png).decode()
+
+
+@dataclass(frozen=True)
+class Pixels:
+    """An RGB image as raw bytes, row by row, three a pixel."""
+
+    width: int
+    height: int
+    rgb: bytes
+
+    @classmethod
+    def of(cls, image: np.ndarray) -> Pixels:
+        height, width = image.shape[:2]
+        return cls(width, height, np.ascontiguousarray(image, dtype=np.uint8).tobytes())
+
+    def array(self) -> np.ndarray:
+        return np.frombuffer(self.rgb, dtype=np.uint8).reshape(self.height, self.width, 3)
+
+
+def as_json(state: dict[str, Any]) -> dict[str, Any]:
+    """A state as the HTTP routes send it: a frame's pixels in base64, a tile as a PNG."""
+    frames = {
+        name: {"rgb": base64.b64encode(f.rgb).decode(), "width": f.width, "height": f.height}
+        if isinstance(f, Pixels)
+        else f
+        for name, f in state["frames"].items()
+    }
+    tiles = {i: data_url(png(t.array())) for i, t in state["tiles"].items()}
+    return {**state, "frames": frames, "tiles": tiles}
+
+
+def as_binary(head: dict[str, Any], state: dict[str, Any] | None = None) -> bytes:
+    """`head` and the state as the websocket sends them, one binary message: the length of
+    the JSON head (4 bytes, little-endian), the head, then the pixels, each `Pixels` of the
+    state standing in the head as {"pixels": its offset after the head, "width", "height"}."""
+    blobs: list[bytes] = []
+    offset = 0
+
+    def place(p: Pixels) -> dict[str, int]:
+        nonlocal offset
+        blobs.append(p.rgb)
+        at, offset = offset, offset + len(p.rgb)
+        return {"pixels": at, "width": p.width, "height": p.height}
+
+    if state is not None:
+        frames = {
+            name: place(f) if isinstance(f, Pixels) else f for name, f in state["frames"].items()
+        }
+        tiles = {i: place(t) for i, t in state["tiles"].items()}
+        head = {**head, **state, "frames": frames, "tiles": tiles}
+    encoded = json.dumps(head, separators=(",", ":")).encode()
+    return b"".join([struct.pack("<I", len(encoded)), encoded, *blobs])
 
 
 class Recording:
@@ -194,24 +253,19 @@ class Recording:
                     "cells": frame.cells,
                 }
             elif isinstance(frame, np.ndarray):  # raw RGB pixels, drawn into a canvas
-                height, width = frame.shape[:2]
-                pixels = np.ascontiguousarray(frame, dtype=np.uint8).tobytes()
-                frames[name] = {
-                    "rgb": base64.b64encode(pixels).decode(),
-                    "width": width,
-                    "height": height,
-                }
+                frames[name] = Pixels.of(frame)
             else:
                 frames[name] = {"png": data_url(frame)}
         tiles = getattr(self.game, "tiles", [])
         first = 0 if full else self.tiles_sent
-        new = {str(i): data_url(png(tiles[i])) for i in range(first, len(tiles))}
+        new = {str(i): Pixels.of(tiles[i]) for i in range(first, len(tiles))}
         if page:
             self.tiles_sent = len(tiles)
         return {"frames": frames, "tiles": new}
 
     def state(self, full: bool = False, page: bool = False) -> dict[str, Any]:
-        """What the page shows; `page`: the answer goes to the recording's page."""
+        """What the page shows (its pixels as `Pixels`: `as_json` or `as_binary` encode it);
+        `page`: the answer goes to the recording's page."""
         state: dict[str, Any] = {
             "steps": self.steps,
             "ended": self.game.ended(),
