@@ -310,38 +310,72 @@ def undo_twice(page, expected: list[int]) -> list[int]:
     return expected[:-2]
 
 
-def killed_and_resumed(server: Server, browser, expected: list[int]):
-    """The recorder killed mid-recording, its journal holding every step the page showed, then
-    resumed from it with zero steps lost: (the resumed server, its page)."""
+def killed_and_resumed(server: Server, browser, page, expected: list[int]):
+    """The recorder killed mid-recording, its journal holding every step the page showed and
+    the page saying how to go on, then resumed from it with zero steps lost: (the resumed
+    server, its page)."""
     from carrt.recorder.journal import Journal
 
     server.kill(signal.SIGKILL)
     assert Journal.open(server.journal).actions == expected
+    page.wait_for_function("document.getElementById('error').textContent.includes('--resume')")
+    assert page.is_disabled("#undo") and page.is_disabled("#finish")
     resumed = Server(["--resume", str(server.journal)], server.cwd)
     page = open_page(browser, resumed.url)
     assert page.evaluate("window.carrtSteps") == len(expected)  # zero steps lost
     return resumed, page
 
 
+# the page's marks of a key press (window.carrtMarks), in order, and what lies between each
+# and the one before it
+PHASES = (
+    ("handler", "to the keydown handler"),
+    ("dequeued", "queued"),
+    ("sent", "to the websocket"),
+    ("answered", "the round trip (the server's share in it)"),
+    ("parsed", "reading the answer's head"),
+    ("drawn", "drawing the frames"),
+    ("shown", "the counters and details"),
+    ("loaded", "decoding img frames"),
+    ("frame", "waiting for the next frame"),
+)
+
+
+def latency_report(page, before: int, label: str, presses: int = 100) -> str:
+    """The median of the key presses' latencies since press `before` (`presses` of them), and
+    where it goes."""
+    latencies = page.evaluate("window.carrtLatencies")[before:]
+    served = page.evaluate("window.carrtServerMs")[before:]
+    marks = page.evaluate("window.carrtMarks")[before:]
+    assert len(latencies) == len(served) == len(marks) == presses
+    parts = []
+    last = "event"
+    for mark, what in PHASES:
+        parts.append(f"{what} {statistics.median(m[mark] - m[last] for m in marks):.1f}")
+        last = mark
+    # past the latency's end: the frame's style, layout, paint and commit, which the page's
+    # marks see end (a task queued from its requestAnimationFrame callback)
+    rendering = [m["painted"] - m["frame"] for m in marks if "painted" in m]
+    parts.append(f"then that frame's rendering {statistics.median(rendering):.1f}")
+    return (
+        f"\n{label}: key press to updated frame, median of {len(latencies)} presses: "
+        f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
+        f"max {max(latencies):.1f}; the server's share: median "
+        f"{statistics.median(served):.1f} ms)\n  medians, ms: " + ", ".join(parts)
+    )
+
+
 def key_latencies(
     page, presses: Sequence[tuple[str, int]], expected: list[int], what: str, capsys
 ) -> None:
     """Key press to the new frames decoded and painted, `presses` (key, the action it plays)
-    one at a time; prints `what`'s median, least and most, and the server's share."""
+    one at a time; prints `what`'s `latency_report`."""
     before = page.evaluate("window.carrtLatencies.length")
     for key, action in presses:
         expected.append(action)
         press(page, key, len(expected))
-    latencies = page.evaluate("window.carrtLatencies")[before:]
-    served = page.evaluate("window.carrtServerMs")[before:]
-    assert len(latencies) == len(presses) == len(served)
     with capsys.disabled():
-        print(
-            f"\n{what}: key press to updated frame, median of {len(latencies)} presses: "
-            f"{statistics.median(latencies):.1f} ms (min {min(latencies):.1f}, "
-            f"max {max(latencies):.1f}; the server's share: median "
-            f"{statistics.median(served):.1f} ms)"
-        )
+        print(latency_report(page, before, what, len(presses)))
 
 
 def finished(page, server: Server) -> tuple[Path, tuple[str, str], str]:

@@ -318,7 +318,7 @@ def test_an_atari_demonstration_played_in_chromium(browser, montezuma, tmp_path,
     assert Journal.open(server.journal).actions == expected
     assert "UPLEFTFIRE" in page.inner_text("#details")
 
-    resumed, page = killed_and_resumed(server, browser, expected)
+    resumed, page = killed_and_resumed(server, browser, page, expected)
     play(page, AFTER_RESUME, names, expected)
 
     # latency: 100 presses one at a time, up and down the ladder
