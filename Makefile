@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 ARGS ?=
 
-.PHONY: setup lock compiled run test test-slow lint format bench golden paper atari figures figure-names clean
+.PHONY: setup lock compiled run test test-slow lint format bench golden paper atari figures figure-names atari-names clean
 
 setup: $(STAMP)
 
@@ -141,9 +141,13 @@ figures: compiled
 	$(PY) -m carrt.report $(EXPERIMENTS) --out $(if $(filter full,$(SCALE)),experiments,$(EXPERIMENTS)) \
 	  --figures $(FIGURES_OUT)
 
-# the sweeps `make figures` runs, one per word (.ci/run counts them)
+# the sweeps `make figures` runs, one per word (.ci/run counts them); the Atari ones alone
+# (.ci/run replays their found cells)
 figure-names:
 	@echo $(FIGURES) $(BUG_FIGURES) $(STOCK) $(ATARI)
+
+atari-names:
+	@echo $(ATARI)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .ruff_cache
