@@ -5,8 +5,8 @@ commit.
 
 Each run is short (the emulator costs about a hundred times a minigrid step): every planner that
 runs on Atari, on each game carrt knows the RAM of, with each cell kind, and Go-Explore (carrt's
-variant and the presets) on the cells of their kinds; CA-RRT and HS-RRT with the shipped
-Montezuma demonstration (and CA-RRT with its shipped policy).
+variant and the presets) on the cells of their kinds; CA-RRT, CA-Go-Explore and HS-RRT with the
+shipped Montezuma demonstration (and the CA planners with its shipped policy).
 """
 
 from __future__ import annotations
@@ -23,7 +23,12 @@ RECORDS = ROOT / "tests" / "golden" / "atari.json"
 BUDGET = 300
 # Go-Explore's explorations are 100 steps each, drawn 100 cells a batch: a longer run, so that
 # its archive grows past the first few explorations
-BUDGETS = {"go_explore": 2000, "go_explore_ref_montezuma": 2000, "go_explore_ref_downscaled": 2000}
+BUDGETS = {
+    "go_explore": 2000,
+    "go_explore_ref_montezuma": 2000,
+    "go_explore_ref_downscaled": 2000,
+    "ca_go_explore": 2000,
+}
 # (planner, game, cell, seed)
 SAMPLE = (
     ("rrt", "MontezumaRevenge", "montezuma", 0),
@@ -42,6 +47,7 @@ SAMPLE = (
     # the demonstration's planners, with the shipped Montezuma demonstration and its policy
     ("ca_rrt", "MontezumaRevenge", "montezuma", 0),
     ("hs_rrt", "MontezumaRevenge", "montezuma", 0),
+    ("ca_go_explore", "MontezumaRevenge", "montezuma", 0),
 )
 # what each planner needs beside the game: hand weights over the ALE's 18 actions
 # (conf/weights/atari.yaml), and the
@@ -51,6 +57,7 @@ NEEDS = {
     "go_explore": ["weights=atari"],
     "ca_rrt": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
     "hs_rrt": ["weights=atari", "demo=montezuma"],
+    "ca_go_explore": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
 }
 
 

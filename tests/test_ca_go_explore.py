@@ -66,7 +66,7 @@ class SurePolicy:
 
 def on_minigrid(value):
     """A setting as minigrid resolves it: `${carrt.on_game:<minigrid's>,<a game's>}` (carrt/
-    schema.py) is its first value; ca_go_explore runs on minigrid only, so it holds that one."""
+    schema.py) is its first value (on Atari: tests/test_ca_go_explore_atari.py)."""
     found = re.fullmatch(r"\$\{carrt\.on_game:([^,]+),[^}]+\}", str(value))
     return yaml.safe_load(found.group(1)) if found else value
 
@@ -76,7 +76,7 @@ def test_its_go_explore_settings_are_go_explores():
     theirs = yaml.safe_load((CONF / "planner" / "go_explore.yaml").read_text())
     shared = set(theirs) - {"defaults", "_target_", "name", "weights"}
     assert shared <= set(mine)
-    assert {k: mine[k] for k in shared} == {k: on_minigrid(theirs[k]) for k in shared}
+    assert {k: mine[k] for k in shared} == {k: theirs[k] for k in shared}
     built = planner()
     assert isinstance(built, GoExplore) and isinstance(built.prior, ClonedPrior)
     assert built.name == "ca_go_explore"

@@ -83,6 +83,14 @@ CASES = {
         "weights=atari",
     ),
     "go_explore atari": ("env=atari", "planner=go_explore", "weights=atari"),
+    # the archive's views and the rollouts' finds are in the save, with the cloned prior's tables
+    "ca_go_explore atari": (
+        "env=atari",
+        "planner=ca_go_explore",
+        "demo=montezuma",
+        "bc=cnn_atari",
+        "weights=atari",
+    ),
     "go_explore_ref_montezuma atari": (
         "env=atari",
         "planner=go_explore_ref_montezuma",

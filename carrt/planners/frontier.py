@@ -162,7 +162,9 @@ class RolloutNodes:
     steps of the cloned policy from the start state, actions drawn as CA-RRT's rollouts draw
     them (`draw`: "cloned", pi_BC itself, the paper's; or "smoothed", the smoothed prior at
     iteration 0; see `carrt.planners.seeders.RolloutSeeder`); every state visited joins as a
-    node. Rollout steps are counted in env_steps, not in iterations."""
+    node (`seed_nodes`, recording its cell, `Problem.cell`), or on a game beyond minigrid is
+    offered to Go-Explore's archive (`seed_game`). Rollout steps are counted in env_steps, not
+    in iterations."""
 
     def __init__(self, prior: Prior, rollouts: int, steps: int, draw: str = "cloned"):
         self.prior = prior
@@ -174,6 +176,7 @@ class RolloutNodes:
         sim = problem.sim
         draw = self.prior.draw_cloned if self.draw == "cloned" else self.prior.draw
         root = problem.start
+        cell = problem.cell  # minigrid's: the position
         for _ in range(self.rollouts):
             sim.restore(root)
             node, state = 0, root
@@ -189,10 +192,41 @@ class RolloutNodes:
                     continue
                 state = sim.snapshot()
                 new = add(state, node, action, terminal, 0)
-                found.record(position(state), 0)
+                found.record(cell(state), 0)
                 node = node_of[state] if new is None else new
                 if terminal:
                     break
+        return self._extras(found)
+
+    def seed_game(self, problem: Problem, rng: np.random.Generator, found, root_view, offer):
+        """The same rollouts on a game beyond minigrid (Go-Explore's game loop), from the same
+        stream: each draw is the prior's at the view of the state the game stands at (the
+        start's is `root_view`, kept by the loop: a restored state's screen is stale), read
+        after each step while the screen is the state's own; `offer(actions, terminal, view)`
+        hands the loop each state reached, the game standing at it, by the actions from the
+        start (their trace: no node is shared by states the game tells apart only by a
+        snapshot's key), and its view (None at a terminal state). No state is snapshotted here:
+        the loop clones those it keeps. The prior must draw by view (a `ClonedPrior`)."""
+        sim = problem.sim
+        prior = self.prior
+        draw = prior.draw_cloned_view if self.draw == "cloned" else prior.draw_view
+        view_of, step = sim.first_person_view, sim.step
+        root = problem.start
+        for _ in range(self.rollouts):
+            sim.restore(root)
+            actions: list[int] = []
+            here = root_view
+            for u in rng.random(self.steps).tolist():
+                action = draw(here, 0, u)
+                actions.append(action)
+                terminal = step(action)
+                here = None if terminal else view_of().tobytes()
+                offer(actions, terminal, here)
+                if terminal:
+                    break
+        return self._extras(found)
+
+    def _extras(self, found) -> dict[str, Any]:
         return {
             "rollout_positions": len(found),
             "rollouts": self.rollouts,

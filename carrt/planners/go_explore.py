@@ -85,6 +85,15 @@ CA-Go-Explore (`ca_go_explore`) adds CA-RRT's two ideas, as CA-Frontier adds the
   drawn from the prior at the state the simulator stands at (the cell's state before the first
   step, then the last step's); with `ClonedPrior` that is the policy's smoothed probabilities
   for that state's view, the hand weights once the smoothing reaches its cutoff.
+
+On a game beyond minigrid (`_explore_game`) CA-Go-Explore runs the same two ideas over the
+game's cells. The loop snapshots only the states it keeps, and a restored state's screen is
+stale (the ALE restores the machine, not its screen), so the prior is handed the view of the
+state the game stands at (`ClonedPrior.draw_view`): read from the screen after a step, and for a
+restored cell's state the view the archive kept beside it, read when it was snapshotted. The
+rollouts (`RolloutNodes.seed_game`) draw the same way; each state they reach is offered as an
+explored state is, its trace the rollout's actions from the start, so that its cell's path
+replays.
 """
 
 from __future__ import annotations
@@ -110,7 +119,7 @@ from carrt.planners.base import (
     collector_paused,
 )
 from carrt.planners.frontier import RolloutNodes
-from carrt.planners.priors import FixedPrior, Prior, StateClonedPrior
+from carrt.planners.priors import ClonedPrior, FixedPrior, Prior, StateClonedPrior
 from carrt.planners.rrt import fit_prior
 from carrt.planners.trace import GameCrash, Trace
 from carrt.state import LOC_CARRIED, LOC_GRID, N_ACTIONS, STATE_BITS, STATE_MASK, position
@@ -551,11 +560,17 @@ class GoExplore:
         return kind_of(problem.sim) != MINIGRID and problem.monitor is None
 
     def games(self) -> tuple[str, ...]:
-        """The game kinds it runs on (carrt.games.contract): every game with fixed weights and
-        no seeder; minigrid only with a cloned policy's prior or rollouts (CA-Go-Explore: their
-        views and demonstrations are minigrid's, for now)."""
-        plain = self.seeder is None and type(self.prior) in (FixedPrior, GameWeights)
-        return (MINIGRID, ATARI) if plain else (MINIGRID,)
+        """The game kinds it runs on (carrt.games.contract): every game with fixed weights or a
+        cloned policy's prior (which the game loop hands the views, `_explore_game`), and no
+        seeder or the rollouts of that prior (CA-Go-Explore: `RolloutNodes.seed_game`);
+        minigrid only with any other prior or seeder."""
+        prior, seeder = self.prior, self.seeder
+        cloned = isinstance(prior, ClonedPrior)
+        known = type(prior) in (FixedPrior, GameWeights) or cloned
+        rollouts = seeder is None or (
+            cloned and type(seeder) is RolloutNodes and seeder.prior is prior
+        )
+        return (MINIGRID, ATARI) if known and rollouts else (MINIGRID,)
 
     def check_game(self, game: Any) -> None:
         """One line when the game's cell is not of the kind this planner takes: `cell="domain"`
@@ -944,6 +959,18 @@ class GoExplore:
           neighbours (the reference's, across rooms past the archive's range of bins), the
           score term over the cells of its place (the keys held), its level; a frame cell has
           none of them. `door_weight` and `doors` are minigrid's and count nothing here.
+        - A prior that reads the state's first-person view (a `ClonedPrior`: CA-Go-Explore) is
+          handed it (`draw_view`): after a step the game's screen is the state's own, so its
+          view is read there; a state the loop restores (a cell's, to explore from it) has a
+          stale screen, and its parent was seldom snapshotted, so the archive keeps each kept
+          state's view beside it, read when the state is snapshotted (only while a draw may
+          read one: until `views_until`, the prior's switch to the hand weights). A prior of
+          fixed weights reads no view, and the archive keeps none.
+        - A seeder (CA-Go-Explore's rollouts, `RolloutNodes.seed_game`) offers each state it
+          reaches before the first iteration as an exploration's step offers its own (a new
+          cell joins, a known cell's state is replaced by a better one), counted as carrt
+          counts; its steps count in env_steps, what it finds at iteration 0, each kept state's
+          trace being the rollout's actions from the start.
         """
         sim = problem.sim
         steps_before = sim.steps
@@ -956,6 +983,12 @@ class GoExplore:
         prior = fit_prior(prior, sim.n_actions, self.name)
         prior.start(problem)
         draw = prior.draw
+        # a prior that reads views is handed them (the docstring): the archive keeps a state's
+        # view if a draw after its iteration may read it, before `view_until`
+        viewing = isinstance(prior, ClonedPrior)
+        draw_view = prior.draw_view if viewing else None
+        view_until = prior.views_until if viewing else 0
+        view_of = sim.first_person_view
         step, restore, snapshot = sim.step, sim.restore, sim.snapshot
         current_cell, current_score = sim.current_cell, sim.current_score
         reference = self.counting == "reference"
@@ -971,6 +1004,7 @@ class GoExplore:
         nodes: list[int] = []
         lengths: list[int] = []
         cells_of: list = []
+        views: list = []  # per entry its state's view (bytes), with a prior that reads views
         selection = ArchiveWeights(self)
         scored = parts is not None and (self.high_score_weight or self.low_score_weight)
         by_place: dict[Any, list[tuple[int, int]]] = {}
@@ -981,6 +1015,8 @@ class GoExplore:
         iteration = episodes = ended = 0
         # the DONE cell's best score and length (the reference's Cell(): -inf, inf)
         done_score, done_length = -math.inf, math.inf
+        extras: dict[str, Any] = {}  # the seeder's
+        positions_seeded = 1
         # what a save does not hold: the rerun's own set-up (carrt.checkpoint)
         externals = {"game": sim, "problem": problem, "planner": self, **problem.externals()}
         saved = checkpoint.load(externals) if checkpoint is not None else None
@@ -994,12 +1030,14 @@ class GoExplore:
                 nodes,
                 lengths,
                 cells_of,
+                views,
                 selection,
                 by_place,
                 waiting,
                 bounds,
             ) = saved["archive"]
             iteration, episodes, ended, done_score, done_length, steps_before = saved["counts"]
+            extras, positions_seeded = saved["seeded"]
             rng.bit_generator.state = saved["rng"]
             problem.resume(saved["problem"])
             prior.resume(saved["prior"])
@@ -1028,7 +1066,9 @@ class GoExplore:
             missing[entry], missing_vertical[entry] = absent, vertical
             touch(entry)
 
-        def add(cell: Any, state: Any, node: int, length: int, score: float) -> int:
+        def add(
+            cell: Any, state: Any, node: int, length: int, score: float, view: Any = None
+        ) -> int:
             entry = selection.add(parts.level(cell) if parts is not None else 0, False)
             archive[cell] = entry
             states.append(state)
@@ -1036,6 +1076,8 @@ class GoExplore:
             nodes.append(node)
             lengths.append(length)
             cells_of.append(cell)
+            if viewing:
+                views.append(view)
             if parts is None:
                 return entry
             x, y = parts.xy(cell)
@@ -1067,21 +1109,63 @@ class GoExplore:
                         touch(e)
             return entry
 
-        def replace(known: int, state: Any, score: float, node: int, length: int) -> None:
+        def replace(
+            known: int, state: Any, score: float, node: int, length: int, view: Any = None
+        ) -> None:
             states[known] = state
             state_scores[known] = score
             nodes[known] = node
             lengths[known] = length
+            if viewing:
+                views[known] = view
             if reset_now:
                 seen[known] = chosen[known] = since_new[known] = 0
                 touch(known)
 
+        def offer(actions: list[int], terminal: bool, view: Any) -> None:
+            """A seeder's state, the game standing at it, `actions` from the start (a rollout's
+            steps so far): as an exploration's step, at iteration 0, counted as carrt counts."""
+            nonlocal done_score, done_length
+            if len(actions) == 1:  # a rollout's first step: its trace starts at the start
+                chain[:] = [0, 0]
+            cell, score, length = current_cell(), current_score(), len(actions)
+
+            def node() -> int:  # the trace to here: the rollout's actions since its last node
+                chain[0] = trace.add(chain[0], tuple(actions[chain[1] :]))
+                chain[1] = length
+                return chain[0]
+
+            if terminal:
+                if cell not in discovered:
+                    found.record(cell, 0, node())
+                if done_cell and better(score, length, done_score, done_length):
+                    done_score, done_length = score, length
+                return
+            if 0 >= view_until:  # no draw reads it
+                view = None
+            known = archive.get(cell)
+            if known is None:
+                here = node()
+                add(cell, snapshot(), here, length, score, view)
+                if cell not in discovered:
+                    found.record(cell, 0, here)
+                return
+            seen[known] += 1
+            touch(known)
+            if better(score, length, state_scores[known], lengths[known]):
+                replace(known, snapshot(), score, node(), length, view)
+
+        chain = [0, 0]  # the trace node a rollout's kept states chain from, and its length
         root = problem.start
         if saved is None:
             restore(root)
             root_cell = sim.cell(root)
             found.record(root_cell, 0, 0)
-            add(root_cell, root, 0, 0, current_score())
+            root_view = view_of().tobytes() if viewing else None
+            add(root_cell, root, 0, 0, current_score(), root_view if 0 < view_until else None)
+            if self.seeder is not None:
+                extras = self.seeder.seed_game(problem, rng, found, root_view, offer)
+                positions_seeded = len(found)
 
         draws = 1 + 2 * explore_steps
         while iteration < budget:
@@ -1093,9 +1177,10 @@ class GoExplore:
             picks = []
             for b in range(self.batch):
                 entry = min(int(np.searchsorted(cum, us[b * draws] * cum[-1], "right")), n - 1)
-                picks.append((entry, states[entry], nodes[entry], lengths[entry], b * draws))
+                view = views[entry] if viewing else None  # its state's, as drawn
+                picks.append((entry, states[entry], nodes[entry], lengths[entry], b * draws, view))
             to_reset: set[int] = set()  # the reference's cells_to_reset
-            for entry, start_state, start_node, start_length, at in picks:
+            for entry, start_state, start_node, start_length, at, view in picks:
                 if iteration >= budget:
                     break
                 chosen[entry] += 1
@@ -1116,7 +1201,12 @@ class GoExplore:
                         break
                     iteration += 1
                     if action < 0 or us[at + 1 + 2 * k] >= repeat_prob:
-                        action = draw(None, None, iteration, us[at + 2 + 2 * k])
+                        if viewing:  # the view of where the game stands (its cell's at k = 0)
+                            if k and iteration < view_until:
+                                view = view_of().tobytes()
+                            action = draw_view(view, iteration, us[at + 2 + 2 * k])
+                        else:
+                            action = draw(None, None, iteration, us[at + 2 + 2 * k])
                     actions.append(action)
                     terminal = step(action)
                     cell = current_cell()
@@ -1134,7 +1224,8 @@ class GoExplore:
                     known = archive.get(cell)
                     if known is None:  # a new cell joins the archive
                         node = trace.add(start_node, tuple(actions))
-                        new = add(cell, snapshot(), node, length, score)
+                        here = view_of().tobytes() if iteration < view_until else None
+                        new = add(cell, snapshot(), node, length, score, here)
                         if cell not in discovered:
                             found.record(cell, iteration, node)
                         found_new = True
@@ -1154,7 +1245,8 @@ class GoExplore:
                     if better(score, length, state_scores[known], lengths[known]):
                         # a better trajectory to a known cell replaces its state
                         node = trace.add(start_node, tuple(actions))
-                        replace(known, snapshot(), score, node, length)
+                        here = view_of().tobytes() if iteration < view_until else None
+                        replace(known, snapshot(), score, node, length, here)
                         if reference:
                             to_reset.add(known)
                             since_new[entry] = 0
@@ -1180,12 +1272,14 @@ class GoExplore:
                         nodes,
                         lengths,
                         cells_of,
+                        views,
                         selection,
                         by_place,
                         waiting,
                         bounds,
                     ),
                     "counts": (iteration, episodes, ended, done_score, done_length, steps_before),
+                    "seeded": (extras, positions_seeded),
                     "rng": rng.bit_generator.state,
                     "problem": problem.run_state(),
                     "prior": prior.run_state(),
@@ -1196,15 +1290,16 @@ class GoExplore:
             progress(iteration, len(found))
         sim.restore(root)
         # the nested functions' shared closure, a cycle once compiled
-        add = replace = count_neighbours = None  # noqa: F811, F841
+        add = replace = count_neighbours = offer = None  # noqa: F811, F841
         return ExplorationResult(
             discoveries=found.rows,
             iterations=iteration,
             env_steps=sim.steps - steps_before,
-            positions_seeded=1,
+            positions_seeded=positions_seeded,
             saturated_at=None,
             tree_size=len(states),
             extras={
+                **extras,
                 "archive_cells": len(states),
                 "episodes": episodes,
                 "explorations_ended": ended,

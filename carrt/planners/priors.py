@@ -352,11 +352,12 @@ class ClonedPrior(PolicyPrior):
     views over from earlier runs of the process, on any map.
 
     The methods say what the prior gives. `start` binds, for its run, functions that give the
-    same as `action_weights`, `draw` and `draw_cloned` over that run's tables, as instance
-    attributes under those names: a planner asks one at every node or iteration, and a bound
-    function reads no attribute (tests/test_frontier_speed.py checks that they agree). None of
-    them refers to the prior, so no cycle holds a run's tables. To watch a run's draws, wrap
-    them after `start`.
+    same as `action_weights`, `draw`, `draw_cloned`, `draw_view` and `draw_cloned_view` over
+    that run's tables, as instance attributes under those names: a planner asks one at every
+    node or iteration, and a bound function reads no attribute (tests/test_frontier_speed.py
+    checks that they agree). None of them refers to the prior, so no cycle holds a run's
+    tables. To watch a run's draws, wrap them after `start`. The `_view` two take the state's
+    view itself (its bytes), for a planner that hands it in (`draw_view`).
     """
 
     def __init__(self, policy, smoothing, fallback: Sequence[float]):
@@ -402,7 +403,8 @@ class ClonedPrior(PolicyPrior):
             )
 
     def _bind(self, run: _RunViews) -> dict:
-        """This run's `action_weights`, `draw` and `draw_cloned`, over `run`'s tables."""
+        """This run's `action_weights`, `draw`, `draw_cloned`, `draw_view` and
+        `draw_cloned_view`, over `run`'s tables."""
         by_node, by_view, signature, first, raw_of = (
             run.by_node,
             run.by_view,
@@ -447,7 +449,31 @@ class ClonedPrior(PolicyPrior):
                 raw = raw_of(node, state)
             return bisect_right(raw, u)  # raw[-1] is 1.0 exactly (`_RunViews.first`)
 
-        return {"action_weights": action_weights, "draw": draw, "draw_cloned": draw_cloned}
+        def draw_view(view, iteration, u):
+            if iteration < switch:
+                raw = by_view.get(view)
+                if raw is None:
+                    raw = first(view)
+                run.unkept += 1  # a look-up of no node, which `hits` counts
+                action = smooth_draw(raw, iteration, u)
+                if action is not None:
+                    return action
+            return fallback_draw(None, None, iteration, u)
+
+        def draw_cloned_view(view, iteration, u):
+            raw = by_view.get(view)
+            if raw is None:
+                raw = first(view)
+            run.unkept += 1
+            return bisect_right(raw, u)
+
+        return {
+            "action_weights": action_weights,
+            "draw": draw,
+            "draw_cloned": draw_cloned,
+            "draw_view": draw_view,
+            "draw_cloned_view": draw_cloned_view,
+        }
 
     @property
     def hits(self) -> int:
@@ -505,6 +531,35 @@ class ClonedPrior(PolicyPrior):
         switched: pi_BC, which the paper's Algorithm 1 rolls out (line 4)."""
         return bisect_right(self._run.raw(node, state), u)  # raw[-1] is 1.0 exactly
 
+    @property
+    def views_until(self) -> float:
+        """The first iteration at which `draw` and `draw_view` read no view (the switch to the
+        hand weights; inf: never): a planner that hands the view in need not read it after."""
+        return self._switch
+
+    def _of_view(self, view: bytes) -> list[float]:
+        run = self._run
+        raw = run.by_view.get(view)
+        if raw is None:
+            raw = run.first(view)
+        run.unkept += 1  # a look-up of no node, which `hits` counts
+        return raw
+
+    def draw_view(self, view: bytes | None, iteration: int, u: float) -> int:
+        """`draw` at a state given by its view, the bytes of the game's `first_person_view()`
+        there (the view is its own signature): for a planner that stands at states it never
+        snapshotted (Go-Explore on a game, whose loop keeps the views of the states it
+        restores). `view` may be None from `views_until` on, where the hand weights draw."""
+        if iteration < self._switch:
+            action = self.smoothing.draw(self._of_view(view), iteration, u)
+            if action is not None:
+                return action
+        return self.fallback.draw(None, None, iteration, u)
+
+    def draw_cloned_view(self, view: bytes, iteration: int, u: float) -> int:
+        """`draw_cloned` at a state given by its view (as `draw_view`)."""
+        return bisect_right(self._of_view(view), u)  # raw[-1] is 1.0 exactly
+
     def run_state(self) -> dict:
         """The run's tables (each node's and each view's cloned probabilities) and counts."""
         run = self._run
@@ -548,7 +603,10 @@ class StateClonedPrior(ClonedPrior):
     view's signature takes several, since exploration returns to the same states again and
     again. The same draws and the same counts: a state met again is a view the prior's cache
     holds, so it counts as the hit the signature's lookup would have counted. Asked with a node
-    (the rollouts'), it is ClonedPrior."""
+    (the rollouts'), it is ClonedPrior. On a game beyond minigrid Go-Explore asks it by view
+    (`draw_view`), never by state: an Atari `Snapshot` compares by its RAM key, which states of
+    different views share (the view shows what moves near the player; the key holds the
+    player's position), and the state its loop stands at is seldom snapshotted."""
 
     def start(self, problem: Problem) -> None:
         self._by_state: dict = {}

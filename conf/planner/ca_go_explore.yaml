@@ -23,9 +23,13 @@ rollout_prior: cloned
 rollouts: 8
 rollout_steps: 400
 # Go-Explore's own settings: go_explore's (conf/planner/go_explore.yaml, which says why each),
-# chosen on instances 3000-3039 of the five paper maps, not tuned again with the cloned prior
-explore_steps: 8
-repeat_prob: 0.0
+# chosen on instances 3000-3039 of the five paper maps, not tuned again with the cloned prior;
+# on Atari (env=atari, with weights=atari: the fallback's 18) go_explore's there, the
+# reference's 100 steps repeating the last action with probability 0.95, each new action
+# drawn from the cloned prior (`carrt.on_game`: a minigrid config resolves to the values it
+# had, and keeps its hash)
+explore_steps: ${carrt.on_game:8,100}
+repeat_prob: ${carrt.on_game:0.0,0.95}
 seen: [0.1, 0.5]
 chosen: [1.0, 0.5]
 chosen_since_new: [1.0, 0.5]
