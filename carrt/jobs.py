@@ -315,7 +315,14 @@ def _group_names(loader, master: DictConfig, overrides: list[str], cfg: DictConf
         )
     except AttributeError:  # another Hydra: its loader's repository, without hydra.searchpath
         repository = loader.repository
-    return lambda key: key in chosen or repository.group_exists(key)
+    known: dict[str, bool] = {}  # a key's answer, looked up once a sweep (every job asks it)
+
+    def is_group(key: str) -> bool:
+        if key not in known:
+            known[key] = key in chosen or repository.group_exists(key)
+        return known[key]
+
+    return is_group
 
 
 def jobs(
@@ -447,8 +454,8 @@ def write_hydra_files(job: Job) -> None:
         "overrides.yaml": job.overrides,
     }
     for name, data in files.items():
-        text = _dump_yaml(data)
-        records.atomic_write(folder / name, lambda tmp, text=text: tmp.write_text(text))
+        # UTF-8, as Hydra writes them
+        records.atomic_write_bytes(folder / name, _dump_yaml(data).encode())
 
 
 def execute(job: Job) -> Outcome:

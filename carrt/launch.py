@@ -26,9 +26,11 @@ import signal
 import sys
 import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, wait
 from concurrent.futures.process import BrokenProcessPool  # loky's breaks subclass it
+from contextlib import contextmanager
+from pathlib import Path
 
 from carrt import checkpoint, jobs
 from carrt.checks import integer
@@ -146,6 +148,30 @@ def _worker_init() -> None:
     # what every run needs, imported while the sweep's process still plans and dispatches
     for name in PRELOAD:
         importlib.import_module(name)
+
+
+MULTIRUN_YAML = "multirun.yaml"  # what Hydra writes into a sweep's dir before it launches
+
+
+def _entries(folder: Path) -> list[Path]:
+    return list(folder.iterdir()) if folder.is_dir() else []
+
+
+@contextmanager
+def warming(n_jobs: int, jobs: int, sweep_dir: Path) -> Iterator[None]:
+    """The workers of a new sweep (its dir holds nothing but Hydra's multirun.yaml: every job
+    will run) started while the sweep's process composes its jobs, so that their start and
+    imports (`PRELOAD`) overlap the composing instead of following it. Within it, as within any
+    pool of `run_local`, Ctrl-C and SIGTERM leave no worker. A sweep whose dir holds more
+    (re-issued, resumed) starts them only once its plan has jobs to run."""
+    workers = min(workers_for(n_jobs), jobs)
+    sweep_dir = Path(sweep_dir)
+    if workers < 2 or any(p.name != MULTIRUN_YAML for p in _entries(sweep_dir)):
+        yield
+        return
+    with _Pool(workers) as executor:
+        executor.submit(int)  # a first call starts every worker
+        yield
 
 
 def run_local(plan: Plan, n_jobs: int, interactive: bool | None = None) -> Progress:

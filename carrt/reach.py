@@ -24,7 +24,9 @@ tried. Both only change the order and the stopping point, never the answer.
 from __future__ import annotations
 
 import copy
+import functools
 import heapq
+import pickle
 from collections import deque
 
 import gymnasium as gym
@@ -91,9 +93,35 @@ def reachable_positions(env: gym.Env) -> frozenset[Position]:
     if key not in _CACHE:
         # A copy: restoring moves objects between cells, and a Simulator already built on the env
         # holds references to them (once per instance).
-        sim = Simulator(copy.deepcopy(unwrap_minigrid(env)))
+        sim = Simulator(_deep_copy(unwrap_minigrid(env)))
         _CACHE[key] = frozenset(_QuotientSearch(sim).run())
     return _CACHE[key]
+
+
+def _deep_copy(env: gym.Env) -> gym.Env:
+    """`copy.deepcopy(env)`: through pickle, which copies the same objects and the same
+    references between them in C, at a fraction of deepcopy's cost (every map of a sweep pays
+    it); deepcopy itself for an env pickle cannot take (a bugged env's class, made on the fly,
+    has no name to be found by)."""
+    try:
+        return pickle.loads(pickle.dumps(env, pickle.HIGHEST_PROTOCOL))
+    except (pickle.PicklingError, TypeError, AttributeError):
+        return copy.deepcopy(env)
+
+
+@functools.cache
+def _neighbours(width: int, height: int) -> list[list[tuple[int, int]]]:
+    """Per cell of a grid, (direction, cell) of each neighbour inside it (read, never changed:
+    every map of a size shares them)."""
+    return [
+        [
+            (d, (y + DY[d]) * width + x + DX[d])
+            for d in range(4)
+            if 0 <= x + DX[d] < width and 0 <= y + DY[d] < height
+        ]
+        for y in range(height)
+        for x in range(width)
+    ]
 
 
 class _QuotientSearch:
@@ -101,15 +129,7 @@ class _QuotientSearch:
         self.sim = sim
         self.width, self.height = sim.width, sim.height
         self.cells = sim.cells  # live: restoring the sim moves objects
-        self.neighbours = [
-            [
-                (d, (y + DY[d]) * self.width + x + DX[d])
-                for d in range(4)
-                if 0 <= x + DX[d] < self.width and 0 <= y + DY[d] < self.height
-            ]
-            for y in range(self.height)
-            for x in range(self.width)
-        ]
+        self.neighbours = _neighbours(self.width, self.height)
         self.doors = [i for i, o in enumerate(sim.objects) if isinstance(o, Door)]
 
     def _normalize(self, objs: tuple[int, ...]) -> tuple[int, ...]:

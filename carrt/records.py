@@ -108,15 +108,40 @@ class RecordError(ValueError):
     """A run record that cannot be read: missing, truncated, foreign or of a future schema."""
 
 
+def _temporary(path: Path) -> tuple[int, str]:
+    """A new file beside `path` (its dir made if need be), open: its descriptor and name."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes it private; results are for sharing
+    except BaseException:
+        os.close(fd)
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return fd, tmp
+
+
 def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
     """Call write(tmp) on a temporary file beside `path`, then rename it onto `path`."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = _temporary(path)
     os.close(fd)
     try:
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it private; results are for sharing
         write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """`atomic_write` of bytes at hand, through the temporary file's own descriptor: what every
+    job of a sweep writes, without opening the file a second time by its name."""
+    path = Path(path)
+    fd, tmp = _temporary(path)
+    try:
+        with open(fd, "wb") as f:
+            f.write(data)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -125,7 +150,7 @@ def atomic_write(path: Path, write: Callable[[Path], None]) -> None:
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     text = json.dumps(data, indent=2, sort_keys=True) + "\n"
-    atomic_write(path, lambda tmp: tmp.write_text(text))
+    atomic_write_bytes(path, text.encode())
 
 
 DISCOVERY_COLUMNS = ("iteration", "x", "y")
@@ -148,7 +173,7 @@ def write_discoveries(path: Path, rows: list[tuple[int, int, int]]) -> None:
     buffer = pa.BufferOutputStream()  # in memory: pyarrow's own file opening costs more
     pq.write_table(frame, buffer)
     data = buffer.getvalue().to_pybytes()
-    atomic_write(path, lambda tmp: tmp.write_bytes(data))
+    atomic_write_bytes(path, data)
 
 
 CELL_COLUMNS = ("iteration", "cell")
@@ -182,7 +207,7 @@ def write_cells(
     buffer = pa.BufferOutputStream()
     pq.write_table(frame, buffer)
     data = buffer.getvalue().to_pybytes()
-    atomic_write(path, lambda tmp: tmp.write_bytes(data))
+    atomic_write_bytes(path, data)
 
 
 def read_record(run_dir: Path) -> dict[str, Any]:

@@ -123,16 +123,21 @@ def _reachable(env: gym.Env, env_id: str, kwargs: dict, instance: int) -> frozen
 # The planners' configs a process has built planners from: instantiate copies what it is given,
 # so that the DictConfig of a config a worker meets again is made once.
 _PLANNER_CONFIGS: dict[str, DictConfig] = {}
+# Hydra's conversion of nested configs, held by the config itself: instantiate merges any keyword
+# argument into its copy of the config, a second copy and a merge for every planner built.
+_CONVERT = {"_convert_": "all"}
 
 
 def _planner_config(planner: Mapping[str, Any]) -> DictConfig:
+    """The planner's config as `hydra.utils.instantiate(config)` builds it with
+    `_convert_="all"` (plain dicts and lists for its nested configs)."""
     if isinstance(planner, DictConfig):
-        return planner
+        return OmegaConf.merge(planner, _CONVERT)
     key = json.dumps(planner, sort_keys=True, default=str)
     if key not in _PLANNER_CONFIGS:
         if len(_PLANNER_CONFIGS) >= _REACHABLE_KEPT:
             _PLANNER_CONFIGS.pop(next(iter(_PLANNER_CONFIGS)))
-        _PLANNER_CONFIGS[key] = OmegaConf.create(planner)
+        _PLANNER_CONFIGS[key] = OmegaConf.create({**planner, **_CONVERT})
     return _PLANNER_CONFIGS[key]
 
 
@@ -285,7 +290,7 @@ def explore(
     planner_cfg = _planner_config(cfg["planner"])
     if problem.reachable is None:
         planner_cfg = game_planner_config(planner_cfg)
-    planner = hydra.utils.instantiate(planner_cfg, _convert_="all")
+    planner = hydra.utils.instantiate(planner_cfg)  # its _convert_ is in the config
     check_planner(planner, problem)
     bar = None
     if show_progress:

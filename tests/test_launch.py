@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pytest
@@ -101,3 +102,46 @@ def test_a_worker_leaves_its_collector_next_to_nothing_to_walk(tmp_path):
     with launch._Pool(2) as pool:
         tracked, frozen = pool.submit(_collector_after_a_run, resolved(cfg), tmp_path).result()
     assert frozen > 0 and tracked < frozen / 20, (tracked, frozen)
+
+
+def _alive(pid: int) -> bool:
+    """Whether the process runs (a zombie, killed and not yet reaped, does not)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state not in ("Z", "X")
+
+
+def _gone(pids: set[int], within_s: float = 30.0) -> bool:
+    # the killed workers are reaped by loky's own thread, in its time
+    deadline = time.monotonic() + within_s
+    while any(_alive(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return not any(_alive(pid) for pid in pids)
+
+
+def test_a_new_sweeps_workers_start_while_it_plans_and_an_interruption_there_leaves_none(
+    tmp_path,
+):
+    # Hydra writes multirun.yaml into the sweep's dir before it launches: nothing else is there
+    (tmp_path / launch.MULTIRUN_YAML).write_text("")
+    with pytest.raises(SystemExit):
+        with launch.warming(2, 10, tmp_path):
+            from joblib.externals.loky import get_reusable_executor
+
+            pids = {get_reusable_executor().submit(_pid).result() for _ in range(8)}
+            raise SystemExit(143)  # what SIGTERM raises while the sweep plans (launch._Pool)
+    assert pids and _gone(pids)
+
+
+def test_a_sweep_dir_with_runs_in_it_starts_no_worker_before_its_plan(tmp_path, monkeypatch):
+    started = []
+    monkeypatch.setattr(launch, "_Pool", lambda workers: started.append(workers))
+    (tmp_path / launch.MULTIRUN_YAML).write_text("")
+    (tmp_path / "dual_hallway").mkdir()  # a run dir of an earlier issue of the sweep
+    with launch.warming(2, 10, tmp_path):
+        pass
+    with launch.warming(1, 10, tmp_path.parent / "new"):  # one worker: the jobs run here
+        pass
+    assert started == []

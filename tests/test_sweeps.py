@@ -301,14 +301,14 @@ class Killer(RRT):
     """Weighted RRT whose process dies on the seeds in $CARRT_TEST_KILL: once for each (a marker
     file remembers), or every time when $CARRT_TEST_KILL_ALWAYS is set."""
 
-    def explore(self, problem, rng, budget, stop_at_saturation=True, progress=None):
+    def explore(self, problem, rng, budget, stop_at_saturation=True, progress=None, **saves):
         seeds = {int(s) for s in os.environ["CARRT_TEST_KILL"].split(",")}
         marker = Path(os.environ["CARRT_TEST_MARKERS"]) / str(problem.instance)
         again = os.environ.get("CARRT_TEST_KILL_ALWAYS") or not marker.exists()
         if problem.instance in seeds and again:
             marker.touch()
             os.kill(os.getpid(), signal.SIGKILL)
-        return super().explore(problem, rng, budget, stop_at_saturation, progress)
+        return super().explore(problem, rng, budget, stop_at_saturation, progress, **saves)
 '''
 
 

@@ -13,8 +13,10 @@ launches.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from hydra.core.utils import JobReturn, JobStatus
@@ -48,11 +50,12 @@ class CarrtLauncher(Launcher):
         except ValueError as e:  # bad input: one line, before anything is composed or run
             print(f"carrt.run: error: {e}", file=sys.stderr)
             sys.exit(2)
-        plan = jobs.plan(
-            self.hydra_context.config_loader, self.config, job_overrides, initial_job_idx
-        )
-        plan.sweep_dir.mkdir(parents=True, exist_ok=True)
-        self.dispatch(plan)
+        with self.starting(len(job_overrides)):
+            plan = jobs.plan(
+                self.hydra_context.config_loader, self.config, job_overrides, initial_job_idx
+            )
+            plan.sweep_dir.mkdir(parents=True, exist_ok=True)
+            self.dispatch(plan)
         # failures are listed by carrt.sweep.FailureReport once the sweep is over
         returns = []
         for overrides in job_overrides:
@@ -67,6 +70,10 @@ class CarrtLauncher(Launcher):
     def dispatch(self, plan) -> None:
         raise NotImplementedError
 
+    def starting(self, jobs: int):
+        """What runs beside the composing of `jobs` jobs, until they are dispatched."""
+        return contextlib.nullcontext()
+
 
 class JoblibLauncher(CarrtLauncher):
     """joblib's worker processes on this machine (loky's reusable pool):
@@ -76,6 +83,13 @@ class JoblibLauncher(CarrtLauncher):
         from carrt import launch
 
         launch.workers_for(self.params.get("n_jobs", -1))
+
+    def starting(self, jobs: int):
+        from carrt import launch
+
+        assert self.config is not None
+        sweep_dir = Path(str(self.config.hydra.sweep.dir))
+        return launch.warming(self.params.get("n_jobs", -1), jobs, sweep_dir)
 
     def dispatch(self, plan) -> None:
         from carrt import launch
