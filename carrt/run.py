@@ -14,8 +14,10 @@ without building a DictConfig per job.
 from __future__ import annotations
 
 import contextlib
+import functools
 import gc
 import hashlib
+import inspect
 import json
 import os
 import platform
@@ -315,7 +317,12 @@ def explore(
         _FROZEN = True
     resumable = getattr(planner, "resumable", None)
     saves = {}
-    if checkpoint is not None and resumable is not None and resumable(problem):
+    if (
+        checkpoint is not None
+        and resumable is not None
+        and takes_checkpoint(type(planner))
+        and resumable(problem)
+    ):
         saves = {"checkpoint": checkpoint}
     start = time.perf_counter()
     try:
@@ -334,6 +341,16 @@ def explore(
             bar.close()
     before = checkpoint.wall_before if saves else 0.0
     return problem, result, before + time.perf_counter() - start
+
+
+@functools.cache
+def takes_checkpoint(kind: type) -> bool:
+    """Whether a planner class's `explore` takes `checkpoint=`: a subclass of a resumable
+    planner whose own `explore` does not (a planner of yours) runs as it did, saving nothing."""
+    try:
+        return "checkpoint" in inspect.signature(kind.explore).parameters
+    except (TypeError, ValueError):  # no signature to read (a compiled function may have none)
+        return False
 
 
 def existing_record(

@@ -230,3 +230,31 @@ def test_a_killed_run_resumes_from_its_last_save(tmp_path):
     assert not save.exists()
     carrt_run.run(config(*overrides), tmp_path / "whole")
     assert outcome(run_dir) == outcome(tmp_path / "whole")
+
+
+def test_a_planner_whose_explore_takes_no_checkpoint_runs_as_it_did(tmp_path, monkeypatch):
+    """A subclass of a resumable planner with an `explore` of its own (a planner of yours, written
+    before saves existed) is handed no checkpoint, and saves nothing."""
+
+    class Mine(rrt.RRT):
+        def explore(self, problem, rng, budget, stop_at_saturation=True, progress=None):
+            return super().explore(problem, rng, budget, stop_at_saturation, progress)
+
+    monkeypatch.setattr(rrt, "BLOCK", 256)
+    cfg = config("env=atari", "planner=rrt", "budget=800", "checkpoint_every_s=0")
+    saves = stop_after_saves(monkeypatch, 10**6)
+    plain = carrt_run.run(cfg, tmp_path / "plain")
+    assert saves  # the resumable RRT saved at its boundaries
+    saves.clear()
+    import hydra
+
+    instantiate = hydra.utils.instantiate
+
+    def built(*args, **kwargs):
+        planner = instantiate(*args, **kwargs)
+        planner.__class__ = Mine  # the configured RRT, with an explore of its own
+        return planner
+
+    monkeypatch.setattr(hydra.utils, "instantiate", built)
+    mine = carrt_run.run(cfg, tmp_path / "mine")
+    assert not saves and comparable(mine) == comparable(plain)
