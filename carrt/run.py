@@ -14,7 +14,6 @@ without building a DictConfig per job.
 from __future__ import annotations
 
 import contextlib
-import functools
 import gc
 import hashlib
 import inspect
@@ -343,14 +342,21 @@ def explore(
     return problem, result, before + time.perf_counter() - start
 
 
-@functools.cache
+# per planner class, whether its `explore` takes `checkpoint=` (a plain dict: launchers pickle
+# `main` with what it refers to, and a cached function pickles by a name a worker lacks)
+_TAKES_CHECKPOINT: dict[type, bool] = {}
+
+
 def takes_checkpoint(kind: type) -> bool:
     """Whether a planner class's `explore` takes `checkpoint=`: a subclass of a resumable
     planner whose own `explore` does not (a planner of yours) runs as it did, saving nothing."""
-    try:
-        return "checkpoint" in inspect.signature(kind.explore).parameters
-    except (TypeError, ValueError):  # no signature to read (a compiled function may have none)
-        return False
+    if kind not in _TAKES_CHECKPOINT:
+        try:
+            takes = "checkpoint" in inspect.signature(kind.explore).parameters
+        except (TypeError, ValueError):  # no signature to read
+            takes = False
+        _TAKES_CHECKPOINT[kind] = takes
+    return _TAKES_CHECKPOINT[kind]
 
 
 def existing_record(
