@@ -100,14 +100,18 @@ BUGS := outputs/bugs/$(SCALE)
 FIGURES_OUT := $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SCALE))
 
 # The paper's five figures and their table alone (experiments/figure/<figure>.yaml, carrt's
-# protocol): the same runs as `make figures` makes for them, in the same dirs (either reuses the
-# other's), aggregated apart into $(EXPERIMENTS)/paper, its figures into $(FIGURES_OUT)/paper and
-# its report ($(EXPERIMENTS)/paper/REPORT.md: the paper's numbers beside ours, the claims, the
-# figures). `make figures` runs these and the rest, and writes experiments/REPORT.md.
+# protocol), with the paper's own planners (PAPER_PLANNERS: RRT, weighted RRT, CA-RRT and, where
+# the figure has it, HS-RRT, the lines of the paper's figures): the same runs as `make figures`
+# makes for them, in the same dirs (either reuses the other's), aggregated apart into
+# $(EXPERIMENTS)/paper, its figures into $(FIGURES_OUT)/paper and its report
+# ($(EXPERIMENTS)/paper/REPORT.md: the paper's numbers beside ours, the claims, the figures).
+# `make figures` runs these with every other planner (carrt's, the oracle's reference line), and
+# the rest, and writes experiments/REPORT.md.
 PAPER := $(EXPERIMENTS)/paper
+PAPER_PLANNERS := rrt,weighted_rrt,ca_rrt,hs_rrt
 paper: compiled
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
-	$(PY) -m carrt.paper_sweeps $(PAPER_FIGURES) "seed=$(SEEDS_$(SCALE))" \
+	$(PY) -m carrt.paper_sweeps $(PAPER_FIGURES) --planners=$(PAPER_PLANNERS) "seed=$(SEEDS_$(SCALE))" \
 	  budget=$(BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
 	$(PY) -m carrt.aggregate $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES)) --out $(PAPER)
 	$(PY) -m carrt.figures $(PAPER) --from-aggregate --out $(FIGURES_OUT)/paper

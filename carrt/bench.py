@@ -712,9 +712,8 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
     """An Atari game's cost per iteration over ALE's own floor, measured side by side: the raw
     ALE (4 frames of `act`; restore, 4 frames, clone: what any restoring search pays), the
     contract's restore + step + snapshot (carrt.games.atari), and RRT, weighted RRT and
-    Go-Explore (carrt's variant and the Montezuma preset, on Montezuma) through the contract
-    (whole runs of `iterations`, per iteration). Frontier refuses a game (its classes are
-    minigrid's rules): it has no row."""
+    Go-Explore (carrt's variant and the Montezuma preset, on Montezuma) and Frontier through the
+    contract (whole runs of `iterations`, per iteration)."""
     from omegaconf import OmegaConf
 
     from carrt.games.atari import ALE_STATE, AtariGame, make_problem
@@ -795,6 +794,8 @@ def bench_atari(game: str = "MontezumaRevenge", iterations: int = 2000, rounds: 
     if game == "MontezumaRevenge":  # (their cell: Montezuma's domain knowledge)
         planners["go_explore"] = composed("planner=go_explore", "weights=atari")
         planners["go_explore_ref_montezuma"] = composed("planner=go_explore_ref_montezuma")
+    # Frontier: a restore per pair, its action held until the cell changes, a clone per new cell
+    planners["frontier"] = composed("planner=frontier")
 
     def planner_run(make: Callable[[], object]) -> Callable[[int], None]:
         problem = make_problem(env, cell_cfg, 0)  # built once: a run starts from its start

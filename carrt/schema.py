@@ -283,6 +283,7 @@ class CAFrontierConfig(_RolloutsConfig):
     """conf/planner/ca_frontier.yaml: CA-RRT's rollouts and prior on the Frontier search."""
 
     noops: str = MISSING  # auto | never | probe
+    hold: int | None = None  # a game's: the most steps an action is held
 
 
 @dataclass
@@ -306,6 +307,7 @@ class FrontierConfig:
     _target_: str = MISSING
     name: str = MISSING
     noops: str = MISSING  # auto | never | probe
+    hold: int | None = None  # a game's: the most steps an action is held
 
 
 SCHEMAS = {

@@ -28,6 +28,9 @@ BUDGETS = {
     "go_explore_ref_montezuma": 2000,
     "go_explore_ref_downscaled": 2000,
     "ca_go_explore": 2000,
+    # Frontier holds each pair's action up to 16 steps: a longer run, past its first nodes
+    "frontier": 1000,
+    "ca_frontier": 1000,
 }
 # (planner, game, cell, seed)
 SAMPLE = (
@@ -48,6 +51,10 @@ SAMPLE = (
     ("ca_rrt", "MontezumaRevenge", "montezuma", 0),
     ("hs_rrt", "MontezumaRevenge", "montezuma", 0),
     ("ca_go_explore", "MontezumaRevenge", "montezuma", 0),
+    ("frontier", "MontezumaRevenge", "montezuma", 0),
+    ("frontier", "Venture", "room", 0),
+    ("frontier", "Pitfall", "downscaled", 0),
+    ("ca_frontier", "MontezumaRevenge", "montezuma", 0),
 )
 # what each planner needs beside the game: hand weights over the ALE's 18 actions
 # (conf/weights/atari.yaml), and the
@@ -58,6 +65,7 @@ NEEDS = {
     "ca_rrt": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
     "hs_rrt": ["weights=atari", "demo=montezuma"],
     "ca_go_explore": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
+    "ca_frontier": ["weights=atari", "demo=montezuma", "bc=cnn_atari"],
 }
 
 

@@ -91,6 +91,15 @@ CASES = {
         "bc=cnn_atari",
         "weights=atari",
     ),
+    # Frontier saves between two pairs: its nodes, heaps and trace
+    "frontier atari": ("env=atari", "planner=frontier"),
+    "ca_frontier atari": (
+        "env=atari",
+        "planner=ca_frontier",
+        "demo=montezuma",
+        "bc=cnn_atari",
+        "weights=atari",
+    ),
     "go_explore_ref_montezuma atari": (
         "env=atari",
         "planner=go_explore_ref_montezuma",

@@ -216,7 +216,12 @@ def test_games_other_than_montezuma_run(tmp_path):
             ["repeat_action_probability=0.25", "rrt", "last action", "0.0"],
         ),
         (["planner=oracle"], ["oracle", "ground truth", "minigrid"]),
-        (["planner=frontier"], ["frontier", "atari", "minigrid"]),
+        (["planner=frontier", "planner.hold=null"], ["frontier", "planner.hold", "frontier.yaml"]),
+        (
+            ["planner=ca_frontier", "demo=montezuma", "bc=cnn_atari", "weights=atari"]
+            + ["env.game=Venture", "cell=room"],
+            ["Venture", "first-person view", "MontezumaRevenge"],
+        ),
         (["env.game=Pitfall", "cell=room"], ["cell=room", "Pitfall", "downscaled"]),
         (["env.id=ALE/Breakout-v5", "cell=downscaled"], ["rrt", "position", "MontezumaRevenge"]),
     ],
@@ -287,9 +292,9 @@ def test_the_bench_section_prints_every_contender(capsys):
     bench_atari(iterations=30, rounds=1)
     out = capsys.readouterr().out
     names = ("ALE floor", "AtariGame restore + step + snapshot", "rrt", "weighted_rrt")
-    for name in (*names, "go_explore", "go_explore_ref_montezuma"):
+    for name in (*names, "go_explore", "go_explore_ref_montezuma", "frontier"):
         assert f"  {name}" in out
-    assert out.count("x ALE's floor") == 7
+    assert out.count("x ALE's floor") == 8
 
 
 @pytest.mark.parametrize(

@@ -109,7 +109,6 @@ def test_every_found_cell_is_the_cell_of_the_state_its_path_reaches():
             ["cell=room", "Pitfall", "downscaled"],
         ),
         (["planner=go_explore"], ["go_explore", "weights", "18", "weights=atari"]),
-        (["planner=frontier"], ["frontier", "atari", "minigrid", "rules"]),
     ],
     ids=lambda v: " ".join(v) if isinstance(v, list) else None,
 )

@@ -155,6 +155,11 @@ class CellParts:
     def place(self, cell: tuple) -> Hashable:
         return self._place(cell)
 
+    @property
+    def y_up(self) -> bool:
+        """Whether a bin up is a greater y (the game's y byte counts upwards)."""
+        return self._y_up
+
     def xy(self, cell: tuple) -> tuple[int, int]:
         return cell[self._x], cell[self._y]
 

@@ -33,6 +33,10 @@ first, each with its probability.
 Not a configuration of the RRT loop: a node's choice depends on what earlier steps taught (a
 forward that did not move marks a wall), which the loop's sampler, index and prior never see.
 One iteration = one step, like the RRTs'.
+
+On a game beyond minigrid (an Atari game), whose rules say nothing of an action before it is
+stepped, the same search runs over cells, each action held until the cell changes, its classes
+read from the joystick's direction and the cell's place: carrt.planners.game_frontier.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ from typing import Any
 import numpy as np
 from minigrid.core.world_object import Door
 
+from carrt.checkpoint import Checkpoint
+from carrt.games.contract import ATARI, MINIGRID, kind_of
 from carrt.planners.base import (
     Discoveries,
     ExplorationResult,
@@ -53,6 +59,7 @@ from carrt.planners.base import (
     check_budget,
     collector_paused,
 )
+from carrt.planners.game_frontier import explore_game
 from carrt.planners.priors import ClonedPrior, Prior
 from carrt.planners.seeders import RolloutSeeder
 from carrt.planners.trace import GameCrash
@@ -239,15 +246,10 @@ class Frontier:
     """See the module's docstring. `prior` (optional) orders pairs within a class; `seeder`
     (optional, CA-Frontier) adds states before the first iteration."""
 
-    # Its classes are minigrid's rules: which cell a forward enters before it is tried, what a
-    # turn faces, where a door or a key stands (carrt.state's codes). A game of the contract
-    # gives none of that (an ALE action's effect is known only once stepped, and its RAM names
-    # no doors), and without the classes what is left is a breadth-first search in random
-    # order, not this planner: so it refuses every other game (carrt.games.contract).
-    minigrid_only = (
-        "its classes are minigrid's rules: the cell a forward enters, what a turn faces, the "
-        "doors and keys of the state's codes, which the game contract does not give"
-    )
+    # On a game beyond minigrid (an Atari game) its search is carrt.planners.game_frontier's:
+    # the classes read the joystick's direction and the cell's place, since the game gives no
+    # rules to predict a step by
+    games = (MINIGRID, ATARI)
 
     def __init__(
         self,
@@ -256,13 +258,29 @@ class Frontier:
         *,
         prior: Prior | None = None,
         seeder: Any = None,
+        hold: int | None = None,
     ):
         if noops not in NOOP_MODES:
             raise ValueError(f"noops={noops!r} is not valid: valid values are {list(NOOP_MODES)}")
+        if hold is not None and (isinstance(hold, bool) or not isinstance(hold, int) or hold < 1):
+            raise ValueError(f"planner.hold={hold!r} is not valid: it must be an integer >= 1")
         self.name = name
         self.noops = noops  # auto: probe them when the run hunts bugs (a Problem.monitor)
         self.prior = prior
         self.seeder = seeder
+        self.hold = hold  # on a game beyond minigrid: the steps an action is held at most
+
+    def resumable(self, problem: Problem) -> bool:
+        """Whether `explore` saves and resumes on this problem: on a game beyond minigrid (its
+        runs last hours); a minigrid run lasts seconds."""
+        return kind_of(problem.sim) != MINIGRID and problem.monitor is None
+
+    def check_game(self, game: Any) -> None:
+        if kind_of(game) != MINIGRID and self.hold is None:
+            raise ValueError(
+                f"planner {self.name} needs planner.hold on {getattr(game, 'env_id', 'a game')}: "
+                "the most steps an action is held (conf/planner/frontier.yaml)"
+            )
 
     @collector_paused
     def explore(
@@ -272,8 +290,11 @@ class Frontier:
         budget: int,
         stop_at_saturation: bool = True,
         progress: Progress | None = None,
+        checkpoint: Checkpoint | None = None,
     ) -> ExplorationResult:
         budget = check_budget(budget)
+        if kind_of(problem.sim) != MINIGRID:
+            return explore_game(self, problem, rng, budget, progress, checkpoint)
         sim = problem.sim
         steps_before = sim.steps
         width, height = sim.width, sim.height
@@ -620,10 +641,11 @@ def ca_frontier(
     rollout_prior: str = "cloned",
     name: str = "ca_frontier",
     noops: str = "auto",
+    hold: int | None = None,
 ) -> Frontier:
     """CA-RRT's two ideas on the Frontier search: the cloned policy's rollouts as its first
     nodes, and its smoothed probabilities (the hand weights past the cutoff) ordering the
     pairs within each class."""
     prior = ClonedPrior(policy, smoothing, fallback)
     seeder = RolloutNodes(prior, rollouts, rollout_steps, rollout_prior)
-    return Frontier(name=name, noops=noops, prior=prior, seeder=seeder)
+    return Frontier(name=name, noops=noops, prior=prior, seeder=seeder, hold=hold)

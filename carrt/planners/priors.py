@@ -560,6 +560,17 @@ class ClonedPrior(PolicyPrior):
         """`draw_cloned` at a state given by its view (as `draw_view`)."""
         return bisect_right(self._of_view(view), u)  # raw[-1] is 1.0 exactly
 
+    def action_weights_view(
+        self, view: bytes | None, iteration: int, actions: Sequence[int]
+    ) -> list[float]:
+        """`action_weights` at a state given by its view (as `draw_view`): for a planner that
+        weighs a state's actions once, when it keeps the state (Frontier on a game)."""
+        if iteration < self._switch:
+            found = self.smoothing.action_weights(self._of_view(view), iteration, actions)
+            if found is not None:
+                return found
+        return self.fallback.action_weights(None, None, iteration, actions)
+
     def run_state(self) -> dict:
         """The run's tables (each node's and each view's cloned probabilities) and counts."""
         run = self._run

@@ -42,4 +42,4 @@ hydra:
     params:
       +atari_game: montezuma,venture,private_eye
       seed: range(10)
-      planner: rrt,weighted_rrt,go_explore,go_explore_ref_montezuma
+      planner: rrt,weighted_rrt,go_explore,go_explore_ref_montezuma,frontier

@@ -1,8 +1,8 @@
 # @package _global_
 # The Atari sweep's planners that need Montezuma's demonstration (experiments/figure/atari.yaml
 # has the rest): CA-RRT, seeded by rollouts of the policy cloned from it and guided by that
-# policy's prior, CA-Go-Explore, CA-RRT's two ideas on Go-Explore's archive, and HS-RRT, whose
-# tree starts with the demonstration's states. Only Montezuma
+# policy's prior, CA-Go-Explore and CA-Frontier, CA-RRT's two ideas on Go-Explore's archive and
+# on Frontier's nodes, and HS-RRT, whose tree starts with the demonstration's states. Only Montezuma
 # has a demonstration (demo=montezuma) and a first-person view (the player found from RAM), so
 # only Montezuma runs here, at atari.yaml's seeds and budget, so that the report pairs CA-RRT
 # with weighted RRT by seed within the same frames ("Real games").
@@ -30,4 +30,4 @@ hydra:
     params:
       +atari_game: montezuma
       seed: range(10)
-      planner: ca_rrt,ca_go_explore,hs_rrt
+      planner: ca_rrt,ca_go_explore,ca_frontier,hs_rrt
