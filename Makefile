@@ -104,16 +104,17 @@ FIGURES_OUT := $(if $(filter full,$(SCALE)),outputs/figures,outputs/figures/$(SC
 # the figure has it, HS-RRT, the lines of the paper's figures): the same runs as `make figures`
 # makes for them, in the same dirs (either reuses the other's), aggregated apart into
 # $(EXPERIMENTS)/paper, its figures into $(FIGURES_OUT)/paper and its report
-# ($(EXPERIMENTS)/paper/REPORT.md: the paper's numbers beside ours, the claims, the figures).
-# `make figures` runs these with every other planner (carrt's, the oracle's reference line), and
-# the rest, and writes experiments/REPORT.md.
+# ($(EXPERIMENTS)/paper/REPORT.md: the paper's numbers beside ours, the claims, the figures),
+# of those planners' runs alone. `make figures` runs these with every other planner (carrt's,
+# the oracle's reference line), and the rest, and writes experiments/REPORT.md.
 PAPER := $(EXPERIMENTS)/paper
 PAPER_PLANNERS := rrt,weighted_rrt,ca_rrt,hs_rrt
 paper: compiled
 	@test -n "$(SEEDS_$(SCALE))" || { echo "SCALE=$(SCALE) is not valid: choose full or smoke"; exit 2; }
 	$(PY) -m carrt.paper_sweeps $(PAPER_FIGURES) --planners=$(PAPER_PLANNERS) "seed=$(SEEDS_$(SCALE))" \
 	  budget=$(BUDGET_$(SCALE)) scale=$(SCALE) hydra.launcher.n_jobs=$(JOBS)
-	$(PY) -m carrt.aggregate $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES)) --out $(PAPER)
+	$(PY) -m carrt.aggregate $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES)) --out $(PAPER) \
+	  --planners $(PAPER_PLANNERS)
 	$(PY) -m carrt.figures $(PAPER) --from-aggregate --out $(FIGURES_OUT)/paper
 	$(PY) -m carrt.report $(PAPER) --out $(PAPER) --figures $(FIGURES_OUT)/paper \
 	  --runs $(addprefix $(EXPERIMENTS)/,$(PAPER_FIGURES))

@@ -50,13 +50,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument(
         "--grid", type=int, default=DEFAULT_GRID, help="grid points per curve (default 201)"
     )
+    parser.add_argument(
+        "--planners",
+        type=lambda text: [p for p in text.split(",") if p],
+        default=None,
+        help="only the runs of these planners, comma-separated (default: every planner's)",
+    )
     args = parser.parse_args(argv)
     command = "python -m carrt.aggregate " + " ".join(sys.argv[1:] if argv is None else list(argv))
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = _print_warning
         try:
-            agg = aggregate(args.dirs, grid=args.grid)
+            agg = aggregate(args.dirs, grid=args.grid, planners=args.planners)
             paths = summary.write(agg, args.out or args.dirs[0], command)
         except (AggregateError, RecordError) as e:
             print(f"carrt.aggregate: error: {e}", file=sys.stderr)

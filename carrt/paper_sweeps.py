@@ -46,15 +46,23 @@ def main(argv: list[str] | None = None) -> int:
         print(f"carrt.paper_sweeps: {what}: choose among {', '.join(known())}", file=sys.stderr)
         return 2
     lists = {f: planners_of(f) for f in figures} if keep else {}
-    if keep:
+    if keep:  # checked before any sweep runs
         listed = {p for f in figures for p in lists[f]}
         bad = [p for p in keep[-1] if p not in listed]
-        if bad:
-            print(
-                f"carrt.paper_sweeps: --planners: {', '.join(bad)} is in none of these "
-                f"figures' sweeps: choose among {', '.join(sorted(listed))}",
-                file=sys.stderr,
-            )
+        empty = [f for f in figures if not any(p in keep[-1] for p in lists[f])]
+        given = [w for w in overrides if w.split("=", 1)[0].lstrip("+~") == "planner"]
+        problem = (
+            f"{', '.join(bad)} is in none of these figures' sweeps: choose among "
+            f"{', '.join(sorted(listed))}"
+            if bad
+            else f"figure {empty[0]} runs none of them (it runs {', '.join(lists[empty[0]])})"
+            if empty
+            else f"{given[0]} and --planners both choose the planners: give one"
+            if given
+            else None
+        )
+        if problem is not None:
+            print(f"carrt.paper_sweeps: --planners: {problem}", file=sys.stderr)
             return 2
     program = sys.argv[0]
     for figure in figures:

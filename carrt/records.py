@@ -153,6 +153,11 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     atomic_write_bytes(path, text.encode())
 
 
+# A planner's keys that only a game beyond minigrid reads (`${carrt.on_game:null,...}`: null on
+# minigrid). A config holding one as null is the config from before the key: its hash
+# (carrt.run.config_hash) and its recipe (carrt.analysis.tables.recipe) leave it out.
+GAME_ONLY_PLANNER_KEYS = ("hold",)
+
 DISCOVERY_COLUMNS = ("iteration", "x", "y")
 
 

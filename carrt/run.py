@@ -99,10 +99,6 @@ def config_hash(cfg: DictConfig | Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-# a planner's keys that only a game beyond minigrid reads (`${carrt.on_game:null,...}`)
-GAME_ONLY_PLANNER_KEYS = ("hold",)
-
-
 def _drop_no_cell(data: dict[str, Any]) -> None:
     """A config without a cell (every minigrid run: its cell is the agent's position) is hashed
     as a config from before cells existed (`carrt.games`), so that every earlier run keeps its
@@ -111,10 +107,12 @@ def _drop_no_cell(data: dict[str, Any]) -> None:
         data.pop("cell")
     planner = data.get("planner")
     if isinstance(planner, dict) and any(
-        k in planner and planner[k] is None for k in GAME_ONLY_PLANNER_KEYS
+        k in planner and planner[k] is None for k in records.GAME_ONLY_PLANNER_KEYS
     ):  # a copy: the caller's config is left as it is
         data["planner"] = {
-            k: v for k, v in planner.items() if not (k in GAME_ONLY_PLANNER_KEYS and v is None)
+            k: v
+            for k, v in planner.items()
+            if not (k in records.GAME_ONLY_PLANNER_KEYS and v is None)
         }
 
 

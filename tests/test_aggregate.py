@@ -390,3 +390,17 @@ def test_inconsistent_discoveries_are_a_clear_error(tmp_path):
     (run_dir / records.DISCOVERIES).unlink()
     with pytest.raises(records.RecordError, match="missing"):
         tables.aggregate([tmp_path])
+
+
+def test_planners_keeps_the_runs_of_those_planners_only(tmp_path, capsys):
+    """`--planners` (make paper): the paper's planners' runs, where a full sweep filed every
+    planner's beside them; a planner with no runs is one line naming those there."""
+    for planner in ("rrt", "weighted_rrt", "oracle"):
+        for seed in range(3):
+            make_run(tmp_path / "runs", "dual_hallway", planner, seed, saturating(100 + seed))
+    kept = tables.aggregate([tmp_path / "runs"], planners=["rrt", "weighted_rrt"])
+    assert sorted(set(kept.summary["planner"])) == ["rrt", "weighted_rrt"]
+    assert len(kept.runs) == 6
+    result = main(capsys, tmp_path / "runs", "--out", tmp_path / "out", "--planners", "rrt,ca_rrt")
+    assert result.returncode == 2 and "ca_rrt" in result.stderr and "oracle" in result.stderr
+    assert not (tmp_path / "out").exists()

@@ -254,6 +254,45 @@ def test_the_paper_sweeps_refuse_an_unknown_figure(capsys):
     assert "nope" in err and "cascading_lock_door" in err and "_base" not in err
 
 
+def test_the_paper_sweeps_keep_the_planners_asked_for_of_each_figure(tmp_path):
+    """`--planners` (make paper): of each figure's own planners, those listed; HS-RRT only where
+    the figure runs it (DualHallway, not Sideways)."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "carrt.paper_sweeps", "dual_hallway", "sideways"]
+        + ["--planners=rrt,hs_rrt", "seed=0", "budget=100", "scale=paper-sweeps-test"]
+        + [f"models_dir={MODELS}", f"hydra.sweep.dir={tmp_path}/" + "${figure}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    runs = sorted(p.relative_to(tmp_path).parts[:3] for p in tmp_path.glob("**/run.json"))
+    assert runs == [
+        ("dual_hallway", "dual_hallway", "hs_rrt"),
+        ("dual_hallway", "dual_hallway", "rrt"),
+        ("sideways", "sideways", "rrt"),
+    ]
+
+
+@pytest.mark.parametrize(
+    ("words", "said"),
+    [
+        (["--planners=rrt,nope"], ["nope", "weighted_rrt"]),
+        (["--planners=hs_rrt"], ["sideways", "runs none"]),
+        (["--planners=rrt", "planner=oracle"], ["planner=oracle", "give one"]),
+    ],
+)
+def test_the_paper_sweeps_refuse_planners_that_cannot_be_kept(capsys, tmp_path, words, said):
+    from carrt import paper_sweeps
+
+    argv = ["dual_hallway", "sideways", *words, f"hydra.sweep.dir={tmp_path}/x"]
+    assert paper_sweeps.main(argv) == 2
+    err = capsys.readouterr().err
+    assert all(w in err for w in said) and err.count("\n") == 1, err
+    assert not (tmp_path / "x").exists()  # refused before any sweep ran
+
+
 def test_the_paper_sweeps_run_each_figure_as_a_multirun(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "carrt.paper_sweeps", "dual_hallway", "sideways", "seed=0"]

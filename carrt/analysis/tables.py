@@ -280,6 +280,13 @@ def recipe(config: dict) -> str:
     if not (kept.get("bug") or {}).get("kinds"):
         # no bugs planted: the same run as a record from before the key (carrt.run.config_hash)
         kept.pop("bug", None)
+    planner = kept.get("planner")
+    if isinstance(planner, dict):  # a game's key, null on minigrid: as before the key (ditto)
+        kept["planner"] = {
+            k: v
+            for k, v in planner.items()
+            if not (k in records.GAME_ONLY_PLANNER_KEYS and v is None)
+        }
     return hashlib.sha256(json.dumps(kept, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
@@ -764,15 +771,27 @@ def _game_compared(part: list[Run], base: list[Run], measure: str, frames: int) 
     }
 
 
-def aggregate(dirs: Sequence[Path | str], grid: int = DEFAULT_GRID) -> Aggregate:
+def aggregate(
+    dirs: Sequence[Path | str], grid: int = DEFAULT_GRID, planners: Sequence[str] | None = None
+) -> Aggregate:
     """Read every complete run dir under `dirs` and aggregate it (nothing is written): the runs
     with ground truth (minigrid) into the curves, summary and comparisons, those of games
-    without it (Atari) into the game frames."""
+    without it (Atari) into the game frames. `planners`: only the runs of these (`make paper`:
+    the paper's own, where `make figures` has filed every planner's runs beside them)."""
     integer("grid", grid, minimum=2, error=AggregateError)
     dirs = [Path(d) for d in dirs]
     if not dirs:
         raise AggregateError("no dirs given: pass one or more run or sweep dirs")
     every, skipped = read_runs(dirs)
+    if planners is not None:
+        there = sorted({r.record["planner"] for r in every})
+        unknown = [p for p in planners if p not in there]
+        if unknown:
+            raise AggregateError(
+                f"--planners: {', '.join(unknown)} has no runs under "
+                f"{', '.join(str(d) for d in dirs)}: choose among {', '.join(there)}"
+            )
+        every = [r for r in every if r.record["planner"] in planners]
     runs = [r for r in every if r.has_ground_truth]
     games = [r for r in every if not r.has_ground_truth]
     out = Aggregate(

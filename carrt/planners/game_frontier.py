@@ -22,10 +22,16 @@ to a cell are still unknown. So here:
   found, so the search is exact best-first on what it knows):
 
   0. a move whose direction (or one of a diagonal's two) points at a neighbouring place not yet
-     found (`CellParts.neighbour`, across rooms by the game's map of rooms);
+     found (`CellParts.neighbour`, across rooms by the game's map of rooms), or past the places
+     known (where the game has no map of rooms, or off it: missing, as the reference's
+     selector counts it);
   1. an action with no direction (NOOP, FIRE), or any action on a cell with no place to read (a
      downscaled frame: every pair is of this class);
-  2. a move whose neighbours are all found, or off the map.
+  2. a move whose neighbours are all found.
+
+  A neighbour past the range of bins found so far is read across rooms (`neighbour`'s
+  contract), so when a new node widens that range the pairs of class 2 are classified again,
+  and those now of class 0 move there.
 
 - **Ties** are broken by random keys drawn from the run's seed, or, given a prior (CA-Frontier),
   by exponential-race keys on the prior's probabilities at the node's view, as on minigrid.
@@ -133,7 +139,7 @@ def explore_game(
         xs, ys = bounds
         for dx, dy in directions:
             neighbour = parts.neighbour(cell, dx, dy, xs, ys)
-            if neighbour is not None and neighbour not in archive:
+            if neighbour is None or neighbour not in discovered:
                 return TOWARDS_UNKNOWN
         return TOWARDS_KNOWN
 
@@ -151,7 +157,16 @@ def explore_game(
             if not bounds:
                 bounds[:] = [(x, x), (y, y)]
             (x0, x1), (y0, y1) = bounds
-            bounds[:] = [(min(x0, x), max(x1, x)), (min(y0, y), max(y1, y))]
+            wider = [(min(x0, x), max(x1, x)), (min(y0, y), max(y1, y))]
+            if wider != bounds:  # every neighbour past the old range moved: class 2 again
+                bounds[:] = wider
+                known = heaps[TOWARDS_KNOWN]
+                moved = [p for p in known if classify(p[1], p[2]) == TOWARDS_UNKNOWN]
+                if moved:
+                    known[:] = [p for p in known if classify(p[1], p[2]) != TOWARDS_UNKNOWN]
+                    heapq.heapify(known)
+                    for p in moved:
+                        heapq.heappush(heaps[TOWARDS_UNKNOWN], p)
         us = rng.random(n_actions).tolist()
         if prior is None:
             keys = us
@@ -232,10 +247,10 @@ def explore_game(
             if cell != start_cell:
                 if cell not in archive:
                     here = trace.add(nodes[node], (action,) * k)
+                    if cell not in discovered:  # (first: the new node's pairs see it found)
+                        found.record(cell, iteration, here)
                     view = view_of().tobytes() if iteration < view_until else None
                     add(cell, snapshot(), here, iteration, view)
-                    if cell not in discovered:
-                        found.record(cell, iteration, here)
                 break
         if progress is not None and iteration >= next_progress:
             progress(iteration, len(found))
