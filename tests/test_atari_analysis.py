@@ -441,7 +441,7 @@ def test_the_montezuma_sweep_is_atari_s_montezuma_with_its_demonstration():
     atari, mine = make("atari"), make("atari_montezuma")
     params = mine.hydra.sweeper.params
     assert params["+atari_game"] == "montezuma"
-    assert set(params.planner.split(",")) == {"ca_rrt", "ca_go_explore", "hs_rrt"}
+    assert set(params.planner.split(",")) == {"ca_rrt", "ca_go_explore", "ca_frontier", "hs_rrt"}
     assert params.seed == atari.hydra.sweeper.params.seed and mine.budget == atari.budget
     assert mine.hydra.sweep.dir == "outputs/experiments/smoke/atari_montezuma"
     ca = make("atari_montezuma", "+atari_game=montezuma", "planner=ca_rrt")
