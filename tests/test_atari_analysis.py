@@ -39,6 +39,7 @@ def make_game_run(
     seeding: int = 0,
     cell: str = "room",
     variant: str = "",
+    iterations: int | None = None,
 ) -> Path:
     """A complete run dir of an Atari game, as carrt.run writes it: a cell found at each
     iteration of `cells_at` (0: the start, or the seeding), a room first reached at each env
@@ -47,7 +48,8 @@ def make_game_run(
     run_dir = root / game / planner / f"seed={seed}"
     rows = [(it, (k, 0)) for k, it in enumerate(sorted(cells_at))]
     records.write_cells(run_dir / records.DISCOVERIES, rows, [[0] * it for it, _ in rows])
-    env_steps = budget + seeding
+    iterations = budget if iterations is None else iterations  # fewer: it ended on its own
+    env_steps = iterations + seeding
     return write_record(
         run_dir,
         "atari",
@@ -60,7 +62,7 @@ def make_game_run(
         variant=variant,
         reachable_total=None,
         saturated_at=None,
-        iterations=budget,
+        iterations=iterations,
         env_steps=env_steps,
         wall_s=1.0 + seed,
         peak_rss_mb=90.0,
@@ -133,6 +135,23 @@ def test_cell_frames_charge_the_seeding_first(tmp_path):
     assert run.room_frames.tolist() == [0, 12]  # the game's own step counter: exact
     found = tables.found_by(run, "cells", np.array([0, 200, 219, 4200, 4201]))
     assert found[:4].tolist() == [0, 1, 1, 3] and np.isnan(found[4])  # beyond its frames
+
+
+def test_a_run_that_ended_on_its_own_is_known_up_to_its_budget(tmp_path):
+    """A run that stopped before its budget (Frontier with every pair tried) found all it would
+    have: its counts hold at every frame of its budget, as a saturated minigrid run's do; a run
+    cut by its budget is known only up to the frames it played."""
+    done = read_run(make_game_run(tmp_path, "Venture", "frontier", 0, [0, 5, 7], iterations=400))
+    assert done.frames == 4 * 400 < done.known_frames == done.frame_budget == 4000
+    found = tables.found_by(done, "cells", np.array([0, 1600, 4000, 4001]))
+    assert found[:3].tolist() == [1, 3, 3] and np.isnan(found[3])
+    seeded = make_game_run(tmp_path / "s", "Venture", "ca_frontier", 0, [0, 9], iterations=10)
+    assert read_run(seeded).known_frames == 4000  # (no seeding: its budget's frames)
+    for seed in range(1, 3):
+        make_game_run(tmp_path, "Venture", "frontier", seed, [0, 5], iterations=300)
+    s = tables.aggregate([tmp_path / "Venture"]).game_summary
+    whole = row(s, planner="frontier", share=1.0)
+    assert whole["runs"] == 3 and whole["cells_p50"] == 2 and whole["run_frames_p50"] == 1200
 
 
 def test_a_game_without_rooms_counts_cells_only(tmp_path):

@@ -112,6 +112,17 @@ class Run:
         return self.frameskip * int(self.record["budget"])
 
     @property
+    def known_frames(self) -> int:
+        """The frames up to which the run's finds are known: those it played, or, where it
+        ended on its own before its budget (iterations short of it), its whole frame budget
+        with the steps that are not iterations charged first (`cell_frames`)."""
+        record = self.record
+        if int(record["iterations"]) >= int(record["budget"]):
+            return self.frames
+        seeded = max(0, int(record["env_steps"]) - int(record["iterations"]))
+        return max(self.frames, self.frameskip * (int(record["budget"]) + seeded))
+
+    @property
     def cell_frames(self) -> np.ndarray:
         """The frame at which each cell was found, sorted. A discovery's record holds its
         iteration; the steps that are not iterations (a seeder's rollouts, a replayed

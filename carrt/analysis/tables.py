@@ -562,13 +562,16 @@ def _game_groups(runs: list[Run]) -> dict[tuple[str, str, str], dict[str, list[R
 
 def found_by(run: Run, measure: str, frames: np.ndarray) -> np.ndarray:
     """The run's `measure` ("cells" or "rooms") found within each of `frames`; NaN beyond the
-    frames it played (a run known only up to its end), and NaN for rooms on a game without."""
+    frames it was known for, and NaN for rooms on a game without. A run is known up to the
+    frames it played, or, where it ended on its own before its budget (a planner with nothing
+    left to try: Frontier with every pair tried), up to its whole frame budget: what it found
+    is all it would have found, as a minigrid run's coverage stays flat past its saturation."""
     frames = np.asarray(frames, dtype=np.int64)
     found = run.cell_frames if measure == "cells" else run.room_frames
     if found is None:
         return np.full(frames.shape, np.nan)
     counts = np.searchsorted(np.sort(found), frames, side="right").astype(float)
-    counts[frames > run.frames] = np.nan
+    counts[frames > run.known_frames] = np.nan
     return counts
 
 
