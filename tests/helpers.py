@@ -390,3 +390,22 @@ def finished(page, server: Server) -> tuple[Path, tuple[str, str], str]:
     assert server.proc.returncode == 0, out
     assert commands[0] in out
     return path, commands, out
+
+
+def run_readme_ca_command(planner: str, run_dir: Path, budget: int = 200) -> dict:
+    """The command of `planner` in the README's section "CA-RRT and HS-RRT on Montezuma's
+    Revenge", run as written but for its budget; its record."""
+    from hydra import compose, initialize_config_dir
+
+    from carrt.run import run
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "README.md").read_text()
+    section = text.split("### CA-RRT and HS-RRT on Montezuma's Revenge", 1)[1].split("\n#", 1)[0]
+    block = section.split("```", 2)[1]
+    (line,) = [x for x in block.splitlines() if f"planner={planner} " in x]
+    overrides = [o for o in line.split()[3:] if not o.startswith("budget=")]
+    with initialize_config_dir(config_dir=str(root / "conf"), version_base="1.3"):
+        overrides += [f"budget={budget}", "progress=false"]
+        c = compose(config_name="config", overrides=overrides)
+    return run(c, run_dir)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import hydra
 import pytest
+from helpers import run_readme_ca_command
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -171,13 +172,6 @@ def test_a_bad_hold_is_one_line(hold):
 def test_the_readmes_ca_frontier_command_runs(tmp_path):
     """The CA section's ca_frontier command (README, "CA-RRT and HS-RRT on Montezuma's
     Revenge"), at a small budget."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("### CA-RRT and HS-RRT on Montezuma's Revenge", 1)[1].split("\n#", 1)[0]
-    block = section.split("```", 2)[1]
-    (line,) = [x for x in block.splitlines() if "planner=ca_frontier" in x]
-    overrides = [o for o in line.split()[3:] if not o.startswith("budget=")]
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        c = compose(config_name="config", overrides=[*overrides, "budget=200", "progress=false"])
-    record = run(c, tmp_path)
+    record = run_readme_ca_command("ca_frontier", tmp_path)
     assert record["planner"] == "ca_frontier" and record["iterations"] == 200
     assert record["game"]["cells_found"] >= record["positions_seeded"] > 1
