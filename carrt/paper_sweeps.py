@@ -51,16 +51,16 @@ def main(argv: list[str] | None = None) -> int:
         bad = [p for p in keep[-1] if p not in listed]
         empty = [f for f in figures if not any(p in keep[-1] for p in lists[f])]
         given = [w for w in overrides if w.split("=", 1)[0].lstrip("+~") == "planner"]
-        problem = (
-            f"{', '.join(bad)} is in none of these figures' sweeps: choose among "
-            f"{', '.join(sorted(listed))}"
-            if bad
-            else f"figure {empty[0]} runs none of them (it runs {', '.join(lists[empty[0]])})"
-            if empty
-            else f"{given[0]} and --planners both choose the planners: give one"
-            if given
-            else None
-        )
+        problem = None
+        if bad:
+            problem = (
+                f"{', '.join(bad)} is in none of these figures' sweeps: choose among "
+                f"{', '.join(sorted(listed))}"
+            )
+        elif empty:
+            problem = f"figure {empty[0]} runs none of them (it runs {', '.join(lists[empty[0]])})"
+        elif given:
+            problem = f"{given[0]} and --planners both choose the planners: give one"
         if problem is not None:
             print(f"carrt.paper_sweeps: --planners: {problem}", file=sys.stderr)
             return 2

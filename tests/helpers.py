@@ -409,3 +409,22 @@ def run_readme_ca_command(planner: str, run_dir: Path, budget: int = 200) -> dic
         overrides += [f"budget={budget}", "progress=false"]
         c = compose(config_name="config", overrides=overrides)
     return run(c, run_dir)
+
+
+# what a game run's record holds that depends on the process and the moment, not on the config:
+# times, memory, and the views the policy's cache of the process had met before the run
+GAME_MEASURED = ("wall_s", "peak_rss_mb")
+GAME_PROCESS_EXTRAS = ("bc_view_cache_misses", "bc_view_cache_shared_hits", "bc_inference_s")
+
+
+def comparable_game_run(run_dir: Path) -> tuple[dict, list]:
+    """A game run's record without what depends on the process (GAME_MEASURED,
+    GAME_PROCESS_EXTRAS), and its discoveries as plain rows: equal for equal config and seed."""
+    from carrt import records
+
+    record = json.loads((run_dir / records.RUN_JSON).read_text())
+    record = {k: v for k, v in record.items() if k not in GAME_MEASURED}
+    record["extras"] = {k: v for k, v in record["extras"].items() if k not in GAME_PROCESS_EXTRAS}
+    rows = records.read_discoveries(run_dir)
+    plain = [tuple(getattr(v, "tolist", lambda v=v: v)() for v in r) for r in rows.itertuples()]
+    return record, plain

@@ -8,13 +8,12 @@ same seed must give the same record, and every found cell's path must replay."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import hydra
 import numpy as np
 import pytest
-from helpers import run_readme_ca_command
+from helpers import comparable_game_run, run_readme_ca_command
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -26,10 +25,6 @@ from carrt.run import build_problem, game_planner_config, resolved, run
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 BUDGET = 1000  # iterations: 4,000 frames, beside the rollouts' own
-# what depends on the process and the moment, not on the config: times, memory, and the views
-# the policy's cache of the process had met before the run (tests/test_checkpoint.py)
-MEASURED = ("wall_s", "peak_rss_mb")
-PROCESS_EXTRAS = ("bc_view_cache_misses", "bc_view_cache_shared_hits", "bc_inference_s")
 
 
 def cfg(*overrides: str):
@@ -47,15 +42,6 @@ def cfg(*overrides: str):
                 *overrides,
             ],
         )
-
-
-def comparable(run_dir: Path) -> tuple[dict, list]:
-    record = json.loads((run_dir / records.RUN_JSON).read_text())
-    record = {k: v for k, v in record.items() if k not in MEASURED}
-    record["extras"] = {k: v for k, v in record["extras"].items() if k not in PROCESS_EXTRAS}
-    rows = records.read_discoveries(run_dir)
-    plain = [tuple(getattr(v, "tolist", lambda v=v: v)() for v in r) for r in rows.itertuples()]
-    return record, plain
 
 
 def built(c: dict):
@@ -120,7 +106,7 @@ def test_it_runs_on_atari_with_the_references_explorer_and_the_games_weights():
 def test_a_run_is_its_seeds_and_its_rollouts_are_its_first_cells(tmp_path):
     a = run(cfg(), tmp_path / "a")
     run(cfg(), tmp_path / "b")
-    assert comparable(tmp_path / "a") == comparable(tmp_path / "b")
+    assert comparable_game_run(tmp_path / "a") == comparable_game_run(tmp_path / "b")
     assert a["iterations"] == BUDGET < a["env_steps"]  # the rollouts' steps count apart
     assert a["game"]["frames"] == 4 * a["env_steps"]
     extras = a["extras"]
@@ -143,7 +129,7 @@ def test_a_run_is_its_seeds_and_its_rollouts_are_its_first_cells(tmp_path):
     # and no restored state's screen was drawn again for it: the loop hands the views in
     assert extras["bc_view_frames"] == 0
     other = run(cfg("seed=1"), tmp_path / "c")
-    assert comparable(tmp_path / "c")[1] != comparable(tmp_path / "a")[1]
+    assert comparable_game_run(tmp_path / "c")[1] != comparable_game_run(tmp_path / "a")[1]
     assert other["config_hash"] != a["config_hash"]
 
 

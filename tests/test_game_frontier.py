@@ -6,12 +6,11 @@ gymnasium, and a minigrid Frontier config keeps its hash."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import hydra
 import pytest
-from helpers import run_readme_ca_command
+from helpers import comparable_game_run, run_readme_ca_command
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -30,8 +29,6 @@ from carrt.run import (
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 BUDGET = 1500  # iterations: 6,000 frames
-MEASURED = ("wall_s", "peak_rss_mb")
-PROCESS_EXTRAS = ("bc_view_cache_misses", "bc_view_cache_shared_hits", "bc_inference_s")
 CA = ("planner=ca_frontier", "demo=montezuma", "bc=cnn_atari", "weights=atari")
 
 
@@ -42,15 +39,6 @@ def cfg(*overrides: str):
             overrides=["env=atari", "planner=frontier", f"budget={BUDGET}", "progress=false"]
             + list(overrides),
         )
-
-
-def comparable(run_dir: Path) -> tuple[dict, list]:
-    record = json.loads((run_dir / records.RUN_JSON).read_text())
-    record = {k: v for k, v in record.items() if k not in MEASURED}
-    record["extras"] = {k: v for k, v in record["extras"].items() if k not in PROCESS_EXTRAS}
-    rows = records.read_discoveries(run_dir)
-    plain = [tuple(getattr(v, "tolist", lambda v=v: v)() for v in r) for r in rows.itertuples()]
-    return record, plain
 
 
 def test_a_joysticks_direction_is_read_from_the_actions_name():
@@ -109,11 +97,11 @@ def test_each_pair_is_tried_once_by_holding_its_action_from_a_cells_first_state(
 def test_a_run_is_its_seeds(tmp_path):
     a = run(cfg(), tmp_path / "a")
     run(cfg(), tmp_path / "b")
-    assert comparable(tmp_path / "a") == comparable(tmp_path / "b")
+    assert comparable_game_run(tmp_path / "a") == comparable_game_run(tmp_path / "b")
     assert a["iterations"] == a["env_steps"] == BUDGET and a["game"]["frames"] == 4 * BUDGET
     assert a["game"]["cells_found"] == a["positions_found"] > 10
     run(cfg("seed=1"), tmp_path / "c")
-    assert comparable(tmp_path / "c")[1] != comparable(tmp_path / "a")[1]
+    assert comparable_game_run(tmp_path / "c")[1] != comparable_game_run(tmp_path / "a")[1]
 
 
 @pytest.mark.parametrize("overrides", [(), CA, ("env.game=Venture", "cell=room")])
@@ -133,7 +121,7 @@ def test_a_frame_cell_has_no_place_and_every_pair_is_of_one_class(tmp_path):
 def test_ca_frontiers_rollouts_are_its_first_nodes_and_its_prior_orders_the_pairs(tmp_path):
     a = run(cfg(*CA), tmp_path / "a")
     run(cfg(*CA), tmp_path / "b")
-    assert comparable(tmp_path / "a") == comparable(tmp_path / "b")
+    assert comparable_game_run(tmp_path / "a") == comparable_game_run(tmp_path / "b")
     extras = a["extras"]
     rows = records.read_discoveries(tmp_path / "a")
     assert a["positions_seeded"] == int((rows["iteration"] == 0).sum()) > 1
@@ -142,7 +130,7 @@ def test_ca_frontiers_rollouts_are_its_first_nodes_and_its_prior_orders_the_pair
     # the nodes' views were read when they joined, their screens current: none drawn again
     assert extras["bc_view_frames"] == 0
     plain = run(cfg(), tmp_path / "plain")
-    assert comparable(tmp_path / "plain")[1] != comparable(tmp_path / "a")[1]
+    assert comparable_game_run(tmp_path / "plain")[1] != comparable_game_run(tmp_path / "a")[1]
     assert plain["config_hash"] != a["config_hash"]
 
 

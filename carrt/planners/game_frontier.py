@@ -160,13 +160,15 @@ def explore_game(
             wider = [(min(x0, x), max(x1, x)), (min(y0, y), max(y1, y))]
             if wider != bounds:  # every neighbour past the old range moved: class 2 again
                 bounds[:] = wider
-                known = heaps[TOWARDS_KNOWN]
-                moved = [p for p in known if classify(p[1], p[2]) == TOWARDS_UNKNOWN]
+                kept, moved = [], []
+                for pair in heaps[TOWARDS_KNOWN]:
+                    unknown = classify(pair[1], pair[2]) == TOWARDS_UNKNOWN
+                    (moved if unknown else kept).append(pair)
                 if moved:
-                    known[:] = [p for p in known if classify(p[1], p[2]) != TOWARDS_UNKNOWN]
-                    heapq.heapify(known)
-                    for p in moved:
-                        heapq.heappush(heaps[TOWARDS_UNKNOWN], p)
+                    heapq.heapify(kept)
+                    heaps[TOWARDS_KNOWN] = kept
+                    for pair in moved:
+                        heapq.heappush(heaps[TOWARDS_UNKNOWN], pair)
         us = rng.random(n_actions).tolist()
         if prior is None:
             keys = us
